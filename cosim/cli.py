@@ -13,7 +13,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 
 from . import __version__
-from .errors import CosimError, DiagramError, RunError, TraceError
+from .errors import CosimError, DiagramError, InputError, RunError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -240,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.debug:
             raise
         return EXIT_BAD_INPUT
-    except (TraceError, ValueError) as exc:
+    except InputError as exc:
         if args.debug:
             raise
         print(f"cosim: error: {_one_line(exc)}", file=sys.stderr)

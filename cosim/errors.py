@@ -1,14 +1,18 @@
-"""Exception hierarchy of the engine.
+"""The engine's one exception tree.
 
     CosimError
-    ├── DiagramError (ValueError)      bad input found before any step runs; exit code 2
-    │   └── carries a list of Problem  (file:line:col, block, port, message, hint)
-    ├── ParameterError (ValueError)    one bad parameter value, raised by a block's check()
-    ├── BlockError                     a block failed while running (wrapped with block, time)
-    ├── RunError                       the run failed: NaN/Inf, loop non-convergence; exit code 1
-    └── TraceError (ValueError)        a trace file that cannot be read
+    ├── InputError                       bad input, found before or outside a run; exit code 2
+    │   ├── DiagramError                 carries a list of Problem (file:line:col, block, port, hint)
+    │   ├── ParameterError               one bad parameter value, raised by a block's check()
+    │   ├── TraceError                   a trace file that cannot be read
+    │   └── BuildError                   an FMU source folder that cannot be built
+    ├── BlockError                       a block failed while running (wrapped with block, time)
+    ├── RunError                         the run failed: NaN/Inf, loop non-convergence; exit code 1
+    └── FmiCallError                     an FMI call returned Discard, Error or Fatal
 
-The CLI turns each into one line; ``--debug`` shows the traceback.
+The CLI turns each into one line; ``--debug`` shows the traceback. Only :class:`InputError`
+means exit code 2: a plain ``ValueError`` escaping from a block or a library is a bug, not
+bad input.
 """
 from __future__ import annotations
 
@@ -17,6 +21,10 @@ from dataclasses import dataclass
 
 class CosimError(Exception):
     """Base of every error the engine raises on purpose."""
+
+
+class InputError(CosimError):
+    """Bad input from the user (diagram, parameter, trace, FMU source): exit code 2."""
 
 
 @dataclass(frozen=True)
@@ -55,7 +63,7 @@ class Problem:
         return f"{head}error: {ctx_s}{self.message}{tail}"
 
 
-class DiagramError(CosimError, ValueError):
+class DiagramError(InputError):
     """Bad input: one or more problems found before the run."""
 
     def __init__(self, problems: list[Problem] | Problem | str):
@@ -67,13 +75,21 @@ class DiagramError(CosimError, ValueError):
         super().__init__("\n".join(str(p) for p in self.problems))
 
 
-class ParameterError(CosimError, ValueError):
+class ParameterError(InputError):
     """A parameter value a block cannot accept (raised from Block.check)."""
 
     def __init__(self, message: str, param: str | None = None, hint: str | None = None):
         self.param = param
         self.hint = hint
         super().__init__(message)
+
+
+class TraceError(InputError):
+    """A trace file that is missing, truncated beyond repair or not MCAP."""
+
+
+class BuildError(InputError):
+    """An FMU source folder that cannot be built (bad layout, compiler error)."""
 
 
 class BlockError(CosimError):
@@ -103,5 +119,14 @@ class RunError(CosimError):
         super().__init__(prefix + message)
 
 
-class TraceError(CosimError, ValueError):
-    """A trace file that is missing, truncated beyond repair or not MCAP."""
+class FmiCallError(CosimError):
+    """An FMI call that returned Discard, Error or Fatal (or an FMU that asked to stop)."""
+
+    def __init__(self, call: str, status_name: str, fmu_message: str = "", status: int = 3,
+                 text: str | None = None):
+        self.call = call
+        self.status = status
+        self.status_name = status_name
+        self.fmu_message = fmu_message
+        tail = f" (FMU says: {fmu_message})" if fmu_message else ""
+        super().__init__(text or f"{call} returned {status_name}{tail}")

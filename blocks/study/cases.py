@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from cosim.errors import InputError
+
 CONTROLLERS: dict[str, str] = {
     "rac": "RAC",
     "afc": "AFC",
@@ -78,7 +80,7 @@ class Selection:
 
 
 def select(spec: str, stop_time: float | None = None) -> Selection:
-    """``all``, ``quick`` or comma-separated case names; ValueError naming a bad name."""
+    """``all``, ``quick`` or comma-separated case names; InputError naming a bad name."""
     spec = (spec or "all").strip()
     if spec == "all":
         return Selection(ALL, stop_time, True)
@@ -88,7 +90,7 @@ def select(spec: str, stop_time: float | None = None) -> Selection:
     names = [n.strip() for n in spec.replace(" ", ",").split(",") if n.strip()]
     unknown = [n for n in names if n not in BY_NAME]
     if unknown or not names:
-        raise ValueError(f"unknown case {(unknown[0] if unknown else spec)!r}; cases: all, quick, "
+        raise InputError(f"unknown case {(unknown[0] if unknown else spec)!r}; cases: all, quick, "
                          + ", ".join(BY_NAME))
     seen: dict[str, Case] = {}
     for n in names:

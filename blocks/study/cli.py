@@ -15,6 +15,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from cosim.errors import InputError
+
 from .cases import STEP_STUDY_STOP_TIME, select, step_study_runs
 
 
@@ -64,7 +66,7 @@ def _writable(folder: Path) -> None:
         probe.write_bytes(b"")
         probe.unlink()
     except OSError as exc:
-        raise ValueError(f"cannot write the report folder {folder}: "
+        raise InputError(f"cannot write the report folder {folder}: "
                          f"{exc.strerror or exc}") from None
 
 
@@ -76,7 +78,7 @@ def cmd_report(args) -> int:
     _writable(out)
     for trace in args.roundabout:  # before hours of runs, not after
         if not Path(trace).is_file():
-            raise ValueError(f"--roundabout {trace}: no such trace file (run the roundabout "
+            raise InputError(f"--roundabout {trace}: no such trace file (run the roundabout "
                              f"diagram first: cosim run diagrams/roundabout_rac_afc_kf.yaml)")
     if args.from_traces:
         results, steps, note = _from_traces(Path(args.from_traces), sel, args.cases)
@@ -113,7 +115,7 @@ def _progress(r) -> None:
 def _from_traces(folder: Path, sel, spec: str):
     from .runner import find_trace, result_from_trace
     if not folder.is_dir():
-        raise ValueError(f"--from-traces {folder}: no such folder")
+        raise InputError(f"--from-traces {folder}: no such folder")
     results, missing = {}, []
     for c in sel.cases:
         p = find_trace(folder, c.name)
@@ -123,7 +125,7 @@ def _from_traces(folder: Path, sel, spec: str):
             results[c.name] = result_from_trace(p, c)
     explicit = spec.strip() not in ("all", "quick")
     if (missing and explicit) or not results:
-        raise ValueError(f"--from-traces {folder}: no trace for "
+        raise InputError(f"--from-traces {folder}: no trace for "
                          + ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else "")
                          + f" (expected {folder}/traces/<case>.mcap)")
     steps = {}

@@ -17,7 +17,7 @@ from collections import deque
 from ctypes import byref, c_bool, c_double, c_float, c_int, c_uint
 from typing import Any, Callable
 
-from ..errors import CosimError
+from ..errors import FmiCallError
 from .model import FmuSpec
 
 STATUS2 = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
@@ -35,19 +35,6 @@ TYPES3 = {"Float64": (c_double, "Float64"), "Float32": (c_float, "Float32"),
           "Int64": (ctypes.c_int64, "Int64"), "UInt64": (ctypes.c_uint64, "UInt64"),
           "Enumeration": (ctypes.c_int64, "Int64"), "Boolean": (c_bool, "Boolean"),
           "String": (ctypes.c_char_p, "String")}
-
-
-class FmiCallError(CosimError):
-    """An FMI call that returned Discard, Error or Fatal (or an FMU that asked to stop)."""
-
-    def __init__(self, call: str, status_name: str, fmu_message: str = "", status: int = 3,
-                 text: str | None = None):
-        self.call = call
-        self.status = status
-        self.status_name = status_name
-        self.fmu_message = fmu_message
-        tail = f" (FMU says: {fmu_message})" if fmu_message else ""
-        super().__init__(text or f"{call} returned {status_name}{tail}")
 
 
 # FMI 2.0 loggers are variadic: fmpy's native proxy formats the message and calls ONE

@@ -24,13 +24,9 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import CosimError
+from ..errors import BuildError
 
 BUILD_DIR = "build"
-
-
-class BuildError(CosimError):
-    """An FMU source folder that cannot be built (bad layout, compiler error)."""
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,61 @@
+"""The public Python API: load a diagram, check it, run it.
+
+    import cosim
+    spec = cosim.load("diagrams/demo.yaml", overrides=["parameters.kp=60"])
+    spec.simulation.stop_time = 2.0
+    summary = cosim.run(spec, trace="demo.mcap")
+
+A diagram passes through three forms: the file, the :class:`DiagramSpec` that :func:`load`
+returns (plain dataclasses a caller may change), and the checked :class:`Model` that
+:func:`check` returns (blocks created, ports sized and wired). :func:`run` takes any of the
+three.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Sequence, Union
+
+from .diagram import DiagramSpec, load as _load_spec
+from .elaborate import Model, elaborate
+from .registry import Registry
+from .runner import RunSummary, run_diagram
+
+Diagram = Union[str, os.PathLike, DiagramSpec, Model]
+
+
+def load(path: str | os.PathLike, overrides: Sequence[str] = (), *,
+         stop_time: float | None = None) -> DiagramSpec:
+    """Read a diagram file (following ``extends``) and apply ``--set`` style overrides.
+
+    Raises :class:`DiagramError` listing every problem found in the file.
+    """
+    sets = list(overrides)
+    if stop_time is not None:
+        sets.append(f"simulation.stop_time={stop_time!r}")
+    return _load_spec(Path(path), sets)
+
+
+def check(diagram: Diagram, overrides: Sequence[str] = (), *,
+          registry: Registry | None = None) -> Model:
+    """The checked model of a diagram: blocks created, ports sized and wired, loops found.
+
+    Raises :class:`DiagramError` listing every problem, each with file:line:column.
+    """
+    if isinstance(diagram, Model):
+        return diagram
+    spec = diagram if isinstance(diagram, DiagramSpec) else load(diagram, overrides)
+    return elaborate(spec, registry)
+
+
+def run(diagram: Diagram, trace: str | os.PathLike | None = None, *,
+        overrides: Sequence[str] = (), progress: bool = False,
+        handle_signals: bool = False) -> RunSummary:
+    """Run a diagram to its stop time; write the MCAP ``trace`` when one is named.
+
+    Returns the :class:`RunSummary` (steps, time reached, completion, warnings). A failed run
+    raises :class:`RunError` after finishing the trace written so far.
+    """
+    model = check(diagram, overrides)
+    return run_diagram(model, None if trace is None else os.fspath(trace),
+                       progress=progress, handle_signals=handle_signals)
