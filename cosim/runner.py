@@ -16,7 +16,7 @@ from .diagram import SignalSpec
 from .elaborate import Model
 from .errors import DiagramError, Problem, RunError
 from .master import RunResult, Simulation
-from .recording import resolve_signals, run_metadata
+from .recording.signals import resolve_signals, run_metadata
 
 
 @dataclass

@@ -11,9 +11,9 @@ import platform
 from dataclasses import dataclass, field
 from typing import Any
 
-from .diagram import SignalSpec
-from .elaborate import Model
-from .errors import DiagramError, Problem
+from ..diagram import SignalSpec
+from ..elaborate import Model
+from ..errors import DiagramError, Problem
 
 
 @dataclass
@@ -86,7 +86,7 @@ def run_metadata(model: Model, solver_extra: dict | None = None) -> dict[str, st
     """The metadata record written into every trace."""
     import mcap
     import numpy
-    from . import __version__
+    from .. import __version__
     sim = model.spec.simulation
     meta = {
         "diagram": model.spec.name,

@@ -1,0 +1,154 @@
+"""The public trace reader: recorded signals, metadata, log entries and raw messages.
+
+Every tool that looks into a trace (``cosim compare``, CSV export, reports, figures) reads it
+through these functions, so a trace is parsed one way only.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from typing import IO, Iterable, Iterator
+
+import numpy as np
+import orjson
+from mcap.reader import make_reader
+
+from ..errors import TraceError
+
+MAGIC = b"\x89MCAP0\r\n"
+SIGNAL_SCHEMA_PREFIX = "cosim.signal."
+LOG_TOPIC = "/log"
+
+
+@dataclass(frozen=True)
+class Signal:
+    """One recorded channel: log times and one column per numeric field."""
+
+    topic: str
+    t_ns: np.ndarray                      # int64 log times [ns]
+    fields: dict[str, np.ndarray] = field(default_factory=dict)
+    block: str = ""
+    port: str = ""
+
+    @property
+    def t(self) -> np.ndarray:
+        """Log times [s]."""
+        return self.t_ns / 1e9
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.fields[name]
+
+    def columns(self, *names: str) -> np.ndarray:
+        """The named fields side by side, shape (samples, len(names))."""
+        return np.column_stack([self.fields[n] for n in names])
+
+
+@dataclass(frozen=True)
+class LogEntry:
+    t: float          # s
+    level: int        # foxglove.Log level (1 debug .. 5 fatal)
+    name: str
+    message: str
+
+
+def open_trace_file(path: str | os.PathLike) -> IO[bytes]:
+    """The trace opened for reading, after checking it exists and starts as MCAP."""
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise TraceError(f"{path}: no such file")
+    if os.path.isdir(path):
+        raise TraceError(f"{path}: is a directory, not a trace")
+    f = open(path, "rb")
+    if f.read(len(MAGIC)) != MAGIC:
+        f.close()
+        raise TraceError(f"{path}: not an MCAP file (no MCAP magic at the start)")
+    f.seek(0)
+    return f
+
+
+def read_messages(trace: str | os.PathLike, topics: Iterable[str] | None = None
+                  ) -> Iterator[tuple[str, str, int, dict]]:
+    """(topic, schema name, log time [ns], decoded message) in log-time order."""
+    f = open_trace_file(trace)
+    try:
+        reader = make_reader(f)
+        for schema, channel, message in reader.iter_messages(
+                topics=None if topics is None else list(topics), log_time_order=True):
+            yield (channel.topic, schema.name if schema else "", message.log_time,
+                   orjson.loads(message.data))
+    except TraceError:
+        raise
+    except Exception as exc:  # a damaged file: one line
+        raise TraceError(f"{os.fspath(trace)}: cannot read the trace ({exc}); "
+                         "try cosim trace recover") from None
+    finally:
+        f.close()
+
+
+def read_metadata(trace: str | os.PathLike) -> dict[str, dict[str, str]]:
+    """Every metadata record of the trace: name -> {key: value}."""
+    f = open_trace_file(trace)
+    try:
+        return {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
+    except Exception as exc:
+        raise TraceError(f"{os.fspath(trace)}: cannot read the trace metadata ({exc})") from None
+    finally:
+        f.close()
+
+
+def read_log(trace: str | os.PathLike) -> list[LogEntry]:
+    """The ``/log`` channel's entries in time order."""
+    return [LogEntry(t_ns / 1e9, int(m.get("level", 0)), str(m.get("name", "")),
+                     str(m.get("message", "")))
+            for _, _, t_ns, m in read_messages(trace, [LOG_TOPIC])]
+
+
+def read_signals(trace: str | os.PathLike, names: Iterable[str] | None = None
+                 ) -> dict[str, Signal]:
+    """The recorded signals of a trace, by topic.
+
+    ``names`` selects channels by topic (``/plant/pose``) or by ``block.port``
+    (``plant.pose``); None reads every signal channel. Fields missing from some messages are
+    NaN there. Raises TraceError for a missing or damaged file.
+    """
+    wanted = None if names is None else set(names)
+    rows: dict[str, tuple[list, dict]] = {}
+    origin: dict[str, tuple[str, str]] = {}
+    f = open_trace_file(trace)
+    try:
+        for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
+            if schema is None or not schema.name.startswith(SIGNAL_SCHEMA_PREFIX):
+                continue
+            topic = channel.topic
+            if topic not in origin:
+                md = channel.metadata or {}
+                origin[topic] = (md.get("block", ""), md.get("port", ""))
+            block, port = origin[topic]
+            if wanted is not None and topic not in wanted and f"{block}.{port}" not in wanted:
+                continue
+            times, fields = rows.setdefault(topic, ([], {}))
+            k = len(times)
+            times.append(message.log_time)
+            for name, value in orjson.loads(message.data).items():
+                if name == "timestamp":
+                    continue
+                values = value if isinstance(value, list) else [value]
+                for i, v in enumerate(values):
+                    key = name if not isinstance(value, list) else f"{name}[{i}]"
+                    col = fields.setdefault(key, [])
+                    col.extend([math.nan] * (k - len(col)))
+                    col.append(float(v))
+    except TraceError:
+        raise
+    except Exception as exc:  # a damaged file: one line
+        raise TraceError(f"{os.fspath(trace)}: cannot read the trace ({exc}); "
+                         "try cosim trace recover") from None
+    finally:
+        f.close()
+    out = {}
+    for topic, (times, fields) in rows.items():
+        n = len(times)
+        cols = {k: np.array(v + [math.nan] * (n - len(v))) for k, v in fields.items()}
+        out[topic] = Signal(topic, np.array(times, dtype=np.int64), cols, *origin[topic])
+    return out
