@@ -13,7 +13,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 
 from . import __version__
-from .errors import CosimError, DiagramError, InputError, RunError
+from .errors import CosimError, DiagramError, InputError, Problem, RunError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -98,8 +98,8 @@ def _nonneg_float(text: str) -> float:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if v < 0 or v != v:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    if not 0 <= v < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
     return v
 
 
@@ -138,6 +138,8 @@ def cmd_run(args) -> int:
     model = _load_model(args.diagram, args.set, args.stop_time)
     out = None if args.no_record else (args.output or str(Path("traces") /
                                                           f"{Path(args.diagram).stem}.mcap"))
+    if out is not None:
+        _refuse_overwriting_inputs(out, model)
     show = not args.quiet and sys.stderr.isatty()
     summary = run_diagram(model, out, progress=show, handle_signals=True)
     if not args.quiet:
@@ -145,6 +147,32 @@ def cmd_run(args) -> int:
             print(f"cosim: warning: {w}", file=sys.stderr)
         print(summary.text())
     return EXIT_OK if summary.result.completed else EXIT_FAILED
+
+
+def _refuse_overwriting_inputs(out: str, model) -> None:
+    """``-o`` must not name the diagram, a file it extends, or a file a block reads (an FMU,
+    a map): a run never overwrites its own input."""
+    target = Path(out)
+    if not target.exists():
+        return
+    spec = model.spec
+    inputs = [Path(f) for f in spec.texts]
+    folders = {Path(f).parent for f in spec.texts}
+    for bs in spec.blocks.values():
+        for value in bs.params.values():
+            if isinstance(value, str) and value:
+                inputs += [Path(value)] + [d / value for d in folders]
+    real = target.resolve()
+    for f in inputs:
+        try:
+            same = f.exists() and (os.path.samefile(f, target) or
+                                   f.is_dir() and f.resolve() in real.parents)
+        except OSError:
+            same = False
+        if same:
+            raise DiagramError(Problem(f"-o {out} is an input of this run ({f}); it would be "
+                                       "overwritten", hint="write the trace to another file, "
+                                       "e.g. traces/<name>.mcap"))
 
 
 def cmd_validate(args) -> int:

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import copy
 import difflib
+import math
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -78,6 +80,10 @@ class LoopPolicy:
 
 
 AUTO_STOP_EXTRA = 1.0
+MAX_STEPS = 10**9
+"""Most base steps in one run (about 10 h of wall time at 36 us per step)."""
+MAX_INT = 2**53
+"""Largest integer accepted where the diagram format wants a number (exact as a float)."""
 """``stop_time: auto`` runs this long [s] past the longest block ``duration`` (settling)."""
 
 
@@ -139,6 +145,28 @@ class DiagramSpec:
         return self.marks.get(tuple(path) + (KEY,)) or self.marks.get(tuple(path))
 
 
+def step_count(spec: "DiagramSpec") -> tuple[int, Problem | None]:
+    """The number of base steps to ``stop_time``, or a problem: a stop time short of one
+    step, not a whole number of steps, or more than MAX_STEPS steps."""
+    sim = spec.simulation
+    where = spec.where("simulation", "stop_time") or spec.where("simulation")
+    h, stop = sim.step, sim.stop_time
+    n = stop / h
+    k = round(n)
+    if k > MAX_STEPS:
+        return 0, Problem(f"stop_time {stop:g} s is {n:.3g} steps of {h:g} s; at most "
+                          f"{MAX_STEPS:.0e} steps", where,
+                          hint="shorten stop_time or lengthen the step")
+    if 0 < stop < h:
+        return 0, Problem(f"stop_time {stop:g} s is shorter than the step {h:g} s", where,
+                          hint="make stop_time at least one step")
+    if abs(n - k) > 1e-6 * max(1.0, n):
+        lo, hi = math.floor(n) * h, math.ceil(n) * h
+        return 0, Problem(f"stop_time {stop:g} s is not a whole number of steps of {h:g} s",
+                          where, hint=f"use {lo:.12g} or {hi:.12g}")
+    return int(k), None
+
+
 # ---------------------------------------------------------------------------------------
 def load(path: str | Path, overrides: list[str] | None = None) -> DiagramSpec:
     """Read a diagram file (following ``extends``), apply ``--set`` overrides, check it."""
@@ -159,6 +187,7 @@ def loads(text: str, file: str = "<diagram>", overrides: list[str] | None = None
 
 
 def _load_with_bases(path: Path, chain: list[str]) -> tuple[dict, Marks, dict[str, str]]:
+    path = Path(os.path.normpath(path))
     data, marks, text = load_file(path)
     texts = {str(path): text}
     data, marks = _resolve_extends(data, marks, path.parent, chain + [str(path)], texts)
@@ -176,13 +205,20 @@ def _resolve_extends(data, marks, folder: Path, chain, texts):
     where = marks.get(("extends",))
     if not isinstance(base_ref, str):
         raise DiagramError(Problem("extends must be a file path", where))
-    base_path = (folder / base_ref)
+    base_path = Path(os.path.normpath(folder / base_ref))
     if str(base_path) in chain:
         raise DiagramError(Problem(f"extends cycle: {' -> '.join(chain + [str(base_path)])}", where))
     if not base_path.exists():
         raise DiagramError(Problem(f"base diagram {base_ref!r} not found", where,
-                                   hint=f"paths are relative to {folder or '.'}"))
-    bdata, bmarks, btexts = _load_with_bases(base_path, chain)
+                                   hint=f"paths are relative to {folder or '.'}: "
+                                        f"looked for {base_path}"))
+    try:
+        bdata, bmarks, btexts = _load_with_bases(base_path, chain)
+    except DiagramError as exc:  # a base that is no diagram file: say which line named it
+        if any(p.where and p.where.line for p in exc.problems):
+            raise
+        raise DiagramError([Problem(f"extends {base_ref!r}: {p.message}", where, p.block,
+                                    p.port, p.hint) for p in exc.problems]) from None
     texts.update(btexts)
     merged_marks = dict(bmarks)
     merged = _merge(bdata, data, (), merged_marks, marks)
@@ -354,7 +390,14 @@ class _Where:
         self.marks, self.default = marks, marks.get((), Location(file))
 
     def __call__(self, *path) -> Location:
-        return self.marks.get(tuple(path), self.default)
+        """Where ``path`` stands, else its nearest recorded parent (values copied in by a
+        ``$ref`` have no position of their own)."""
+        path = tuple(path)
+        while path:
+            if path in self.marks:
+                return self.marks[path]
+            path = path[:-1]
+        return self.default
 
     def key(self, *path) -> Location:
         return self.marks.get(tuple(path) + (KEY,)) or self(*path)
@@ -371,6 +414,9 @@ def _unknown_keys(d: dict, allowed, path, W, P, what: str) -> None:
 def _number(v, path, W, P, what, positive=False, integer=False):
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         P.append(Problem(f"{what} must be a number, got {v!r}", W(*path)))
+        return None
+    if isinstance(v, int) and abs(v) > MAX_INT or isinstance(v, float) and not math.isfinite(v):
+        P.append(Problem(f"{what} must be a finite number, got {v!r}", W(*path)))
         return None
     if integer and not float(v).is_integer():
         P.append(Problem(f"{what} must be an integer, got {v!r}", W(*path)))
@@ -464,10 +510,17 @@ def _parse_loops(v, W, P) -> LoopPolicy:
     return pol
 
 
-def resolve_refs(value: Any, params: dict, path, W, P) -> Any:
-    """Replace ``$name`` / ``$name.key`` strings by shared parameter values (deep copies)."""
+def resolve_refs(value: Any, params: dict, path, W, P, active: tuple = ()) -> Any:
+    """Replace ``$name`` / ``$name.key`` strings by shared parameter values (deep copies).
+
+    ``active`` holds the references being expanded, so a cycle (``a: $b``, ``b: $a``) is
+    reported instead of recursing for ever."""
     if isinstance(value, str) and value.startswith("$") and len(value) > 1 \
             and not value.startswith("$$"):
+        if value in active:
+            P.append(Problem(f"reference cycle: {' -> '.join(active + (value,))}", W(*path),
+                             hint="a shared parameter cannot refer to itself"))
+            return None
         node: Any = params
         keys = value[1:].split(".")
         for i, k in enumerate(keys):
@@ -483,13 +536,14 @@ def resolve_refs(value: Any, params: dict, path, W, P) -> Any:
                                  hint=f"did you mean '{close[0]}'?" if close else
                                  "define it under parameters:"))
                 return None
-        return resolve_refs(copy.deepcopy(node), params, path, W, P)
+        return resolve_refs(copy.deepcopy(node), params, path, W, P, active + (value,))
     if isinstance(value, str) and value.startswith("$$"):
         return value[1:]
     if isinstance(value, dict):
-        return {k: resolve_refs(v, params, path + (k,), W, P) for k, v in value.items()}
+        return {k: resolve_refs(v, params, path + (k,), W, P, active) for k, v in value.items()}
     if isinstance(value, list):
-        return [resolve_refs(v, params, path + (i,), W, P) for i, v in enumerate(value)]
+        return [resolve_refs(v, params, path + (i,), W, P, active)
+                for i, v in enumerate(value)]
     return value
 
 

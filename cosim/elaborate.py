@@ -8,11 +8,12 @@ twice, and algebraic loops the diagram does not allow (see :mod:`cosim.graph`).
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 from .block import BASE, CONTINUOUS, Block, Port
-from .diagram import ConnectionSpec, DiagramSpec
+from .diagram import ConnectionSpec, DiagramSpec, step_count
 from .errors import DiagramError, Location, ParameterError, Problem
 from .yamlsrc import KEY
 from .graph import Loop, describe_loop, find_loops, loop_allowed
@@ -80,11 +81,11 @@ def elaborate(spec: DiagramSpec, registry: Registry | None = None) -> Model:
         loops = _check_loops(spec, nodes, wires, P)
     if spec.simulation.stop_auto:
         _auto_stop_time(spec, nodes, P)
+    n_steps, problem = step_count(spec)
+    if problem:
+        P.append(problem)
     if P:
         raise DiagramError(P)
-    h = spec.simulation.step
-    n = spec.simulation.stop_time / h
-    n_steps = int(round(n)) if abs(n - round(n)) < 1e-6 else int(n)
     return Model(spec, nodes, wires, loops, n_steps)
 
 
@@ -104,7 +105,8 @@ def _auto_stop_time(spec: DiagramSpec, nodes, P) -> None:
                          "trajectory)", spec.where("simulation", "stop_time"),
                          hint="give stop_time in seconds"))
         return
-    spec.simulation.stop_time = max(durations) + AUTO_STOP_EXTRA
+    h = spec.simulation.step
+    spec.simulation.stop_time = math.ceil((max(durations) + AUTO_STOP_EXTRA) / h - 1e-9) * h
     spec.simulation.stop_auto = False
 
 

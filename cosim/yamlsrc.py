@@ -4,9 +4,15 @@ Only plain YAML data (the SafeLoader's tags: maps, lists, strings, numbers, bool
 is accepted; any other tag is refused, so no object is ever constructed from YAML. Every
 value's position is kept in a ``marks`` dict keyed by its path, e.g.
 ``("blocks", "rac", "params", "kp") -> Location(file, line, column)``.
+
+Hostile input is refused with a located problem, never an exception: files larger than
+:data:`MAX_FILE_BYTES`, nesting deeper than :data:`MAX_DEPTH`, more than :data:`MAX_VALUES`
+values after alias expansion (the "billion laughs"), numbers longer than
+:data:`MAX_NUMBER_CHARS` characters, characters YAML forbids and bytes that are not UTF-8.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +22,17 @@ from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 from .errors import DiagramError, Location, Problem
 
+_NUMBER = re.compile(r"[-+]?[0-9_.]+([eE][-+]?[0-9]+)?")
+
 Marks = dict[tuple, Location]
+MAX_FILE_BYTES = 8 << 20
+"""Largest YAML file read (8 MiB): diagrams are small; a larger file is a mistake."""
+MAX_DEPTH = 64
+"""Deepest nesting of maps and lists."""
+MAX_VALUES = 200_000
+"""Most values in one document, counting every alias expansion."""
+MAX_NUMBER_CHARS = 100
+"""Longest number literal (digits, sign, dot and exponent)."""
 KEY = "\x00key"
 """``marks[path + (KEY,)]`` is where the *key* of the mapping entry at ``path`` stands."""
 
@@ -27,9 +43,14 @@ def _loc(file: str, mark) -> Location:
 
 def load_text(text: str, file: str) -> tuple[Any, Marks]:
     """Parse YAML text; return (data, marks) or raise DiagramError with positions."""
-    loader = yaml.SafeLoader(text)
+    try:
+        loader = yaml.SafeLoader(text)
+    except yaml.reader.ReaderError as exc:
+        raise DiagramError(_reader_problem(exc, text, file)) from None
     try:
         node = loader.get_single_node()
+    except yaml.reader.ReaderError as exc:
+        raise DiagramError(_reader_problem(exc, text, file)) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = _loc(file, mark) if mark else Location(file)
@@ -37,13 +58,20 @@ def load_text(text: str, file: str) -> tuple[Any, Marks]:
                                    hint="check indentation, colons and brackets")) from None
     except yaml.YAMLError as exc:
         raise DiagramError(Problem(f"not valid YAML: {exc}", Location(file))) from None
+    except RecursionError:
+        raise DiagramError(Problem(f"nesting deeper than {MAX_DEPTH} levels", Location(file),
+                                   hint="diagrams nest a few levels; check the brackets"))
     finally:
         loader.dispose()
     marks: Marks = {}
     problems: list[Problem] = []
     if node is None:
         return None, marks
-    data = _build(node, (), file, marks, problems, SafeConstructor())
+    budget = _Budget()
+    try:
+        data = _build(node, (), file, marks, problems, SafeConstructor(), budget)
+    except _TooBig as exc:
+        raise DiagramError(exc.problem) from None
     if problems:
         raise DiagramError(problems)
     return data, marks
@@ -52,20 +80,71 @@ def load_text(text: str, file: str) -> tuple[Any, Marks]:
 def load_file(path: str | Path) -> tuple[Any, Marks, str]:
     """Read and parse a YAML file; return (data, marks, text)."""
     p = Path(path)
+    where = Location(str(path))
+    if p.is_dir():
+        raise DiagramError(Problem("is a folder, not a YAML file", where,
+                                   hint="name a .yaml file"))
     try:
-        text = p.read_text(encoding="utf-8")
+        with open(p, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
-        raise DiagramError(Problem("file not found", Location(str(path)),
-                                   hint="check the path")) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DiagramError(Problem(f"cannot read file: {exc}", Location(str(path)))) from None
+        raise DiagramError(Problem("file not found", where, hint="check the path")) from None
+    except OSError as exc:
+        raise DiagramError(Problem(f"cannot read file: {exc.strerror or exc}", where)) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise DiagramError(Problem(f"larger than {MAX_FILE_BYTES >> 20} MiB: not a diagram",
+                                   where, hint="name the diagram's YAML file"))
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line, col = _line_col(raw, exc.start)
+        raise DiagramError(Problem(f"byte 0x{raw[exc.start]:02x} is not UTF-8",
+                                   Location(str(path), line, col),
+                                   hint="save the file as UTF-8")) from None
     data, marks = load_text(text, str(path))
     return data, marks, text
 
 
+def _line_col(text, offset: int) -> tuple[int, int]:
+    """1-based line and column of ``offset`` in ``text`` (str or bytes)."""
+    nl = "\n" if isinstance(text, str) else b"\n"
+    line = text.count(nl, 0, offset) + 1
+    return line, offset - (text.rfind(nl, 0, offset) + 1) + 1
+
+
+def _reader_problem(exc, text: str, file: str) -> Problem:
+    line, col = _line_col(text, exc.position) if exc.position is not None else (0, 0)
+    what = (f"character U+{exc.character:04X}" if isinstance(exc.character, int)
+            else "a character")
+    return Problem(f"{what} is not allowed in YAML", Location(file, line, col),
+                   hint="remove control characters; quote or escape them as \\uXXXX")
+
+
+class _TooBig(Exception):
+    def __init__(self, problem: Problem):
+        self.problem = problem
+
+
+class _Budget:
+    """Counts built values against MAX_VALUES (aliases count each time they expand)."""
+
+    __slots__ = ("left",)
+
+    def __init__(self) -> None:
+        self.left = MAX_VALUES
+
+
 def _build(node, path: tuple, file: str, marks: Marks, problems: list[Problem],
-           cons: SafeConstructor) -> Any:
+           cons: SafeConstructor, budget: _Budget) -> Any:
     marks[path] = _loc(file, node.start_mark)
+    budget.left -= 1
+    if budget.left < 0:
+        raise _TooBig(Problem(f"more than {MAX_VALUES} values (aliases expand each time they "
+                              "are used)", marks[path], hint="a diagram needs far fewer; "
+                              "check anchors (&) and aliases (*)"))
+    if len(path) > MAX_DEPTH:
+        raise _TooBig(Problem(f"nesting deeper than {MAX_DEPTH} levels", marks[path],
+                              hint="diagrams nest a few levels"))
     if isinstance(node, MappingNode):
         try:
             cons.flatten_mapping(node)
@@ -84,10 +163,10 @@ def _build(node, path: tuple, file: str, marks: Marks, problems: list[Problem],
                                         hint="remove one of them"))
                 continue
             marks[path + (key, KEY)] = _loc(file, knode.start_mark)
-            out[key] = _build(vnode, path + (key,), file, marks, problems, cons)
+            out[key] = _build(vnode, path + (key,), file, marks, problems, cons, budget)
         return out
     if isinstance(node, SequenceNode):
-        return [_build(v, path + (i,), file, marks, problems, cons)
+        return [_build(v, path + (i,), file, marks, problems, cons, budget)
                 for i, v in enumerate(node.value)]
     return _scalar(node, file, problems, cons)
 
@@ -95,6 +174,12 @@ def _build(node, path: tuple, file: str, marks: Marks, problems: list[Problem],
 def _scalar(node, file: str, problems: list[Problem], cons: SafeConstructor) -> Any:
     if not isinstance(node, ScalarNode):
         problems.append(Problem("expected a plain value here", _loc(file, node.start_mark)))
+        return None
+    if len(node.value) > MAX_NUMBER_CHARS and node.style is None \
+            and node.value.lstrip("+-.")[:1].isdigit() and _NUMBER.fullmatch(node.value):
+        problems.append(Problem(f"a number of {len(node.value)} characters (at most "
+                                f"{MAX_NUMBER_CHARS})", _loc(file, node.start_mark),
+                                hint="write large or small values with an exponent, e.g. 1e6"))
         return None
     try:
         value = cons.construct_object(node, deep=True)

@@ -113,7 +113,7 @@ CLI_CASES = [
     (["run"], r"the following arguments are required: diagram"),
     (["run", "missing.yaml", "--quiet"], r"missing.yaml: error: file not found"),
     (["run", "{good}", "--stop-time", "soon"], r"--stop-time: expected a number of seconds"),
-    (["run", "{good}", "--stop-time", "-1"], r"--stop-time: must be >= 0"),
+    (["run", "{good}", "--stop-time", "-1"], r"--stop-time: must be a finite number >= 0"),
     (["run", "{good}", "--set", "nokey"], r"expected KEY=VALUE"),
     (["run", "{good}", "--set", "gg.k=3", "--quiet"], r"no block named 'gg'.*did you mean 'g'"),
     (["run", "{good}", "--set", "g.kk=3", "--quiet"], r"--set g.kk=3: error: block 'g': unknown parameter 'kk'.*did you mean 'k'"),

@@ -146,8 +146,10 @@ blocks:
 """
     model = elaborate(loads(text, "a.yaml"))
     duration = model.nodes["ref"].block.duration
-    assert model.spec.simulation.stop_time == pytest.approx(duration + 1.0)
-    assert 5.0 < duration < 10.0 and abs(model.n_steps - (duration + 1.0) / 0.01) <= 1
+    stop = model.spec.simulation.stop_time  # duration + 1 s, rounded up to whole steps
+    assert duration + 1.0 <= stop < duration + 1.0 + 0.01
+    assert 5.0 < duration < 10.0 and model.n_steps == round(stop / 0.01)
+    assert model.n_steps * 0.01 == pytest.approx(stop, abs=1e-12)
     assert elaborate(loads(text, "a.yaml", ["simulation.stop_time=2"])).n_steps == 200
 
 
