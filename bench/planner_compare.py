@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from blocks.roundabout.compare import compare, default_cases, format_table
+from wmr_study.planner_compare import compare, default_cases, format_table
 
 SIM_SECONDS = 60.0
 

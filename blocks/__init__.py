@@ -18,12 +18,11 @@ from .roundabout import TABLE as _roundabout
 from .routing import TABLE as _routing
 from .sensors import TABLE as _sensors
 from .sources import TABLE as _sources
-from .study import TABLE as _study
 from .trajectory import TABLE as _trajectory
 
 BLOCK_TABLE: dict[str, str] = {}
 for _t in (_sources, _math, _routing, _discrete, _continuous, _robot, _control,
-           _estimation, _sensors, _disturbance, _trajectory, _roundabout, _study):
+           _estimation, _sensors, _disturbance, _trajectory, _roundabout):
     for _name, _target in _t.items():
         if _name in BLOCK_TABLE:
             raise RuntimeError(f"block type {_name!r} registered twice")

@@ -17,7 +17,7 @@ from cosim.errors import ParameterError
 
 from .geometry import ENTRY, RING, RoundaboutSpec
 from .grid_map import RoadMap, build_map, load_map_file
-from .planner import PlanOptions, PlanResult, _check_spot, paper_obstacle, plan
+from .planner import PlanOptions, PlanResult, check_spot, paper_obstacle, plan
 
 PAPER_OBSTACLE = "paper"
 """``obstacles: paper``: the paper case's obstacle (see planner.paper_obstacle)."""
@@ -106,7 +106,7 @@ def _exit_arm(p, road_map: RoadMap, start) -> int | None:
     spec = road_map.spec
     lane = road_map.lane_at(start[0], start[1]) if spec is not None else 0
     if lane == 0 or road_map.sample(road_map.occupancy, start[0], start[1], True):
-        _check_spot(road_map, start[:2], "start", 0.0)   # off the road: say so first
+        check_spot(road_map, start[:2], "start", 0.0)   # off the road: say so first
     if lane == 0 or spec.lane(lane).kind == RING:
         raise ParameterError("no goal and no exit_arm, and the start is not on an arm (the "
                              "default exit is the next arm after the start's)", "exit_arm",

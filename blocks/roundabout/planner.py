@@ -129,7 +129,7 @@ def _point(value, n: int, name: str) -> tuple[float, ...]:
     return vals
 
 
-def _check_spot(road_map: RoadMap, xy, name: str, clearance: float) -> None:
+def check_spot(road_map: RoadMap, xy, name: str, clearance: float) -> None:
     x, y = xy
     row, col = road_map.cell_of(x, y)
     where = f"{name} ({x:g}, {y:g}) m"
@@ -212,8 +212,8 @@ def plan(road_map: RoadMap, start_pose, goal=None, planner: str = "ls",
         goal = road_map.spec.arm_point(opts.exit_arm, EXIT)[:2]
     goal = _point(goal, 2, "goal")
     _check_road_width(road_map.spec, opts.clearance)
-    _check_spot(road_map, start[:2], "start", opts.clearance)
-    _check_spot(road_map, goal, "goal", opts.clearance)
+    check_spot(road_map, start[:2], "start", opts.clearance)
+    check_spot(road_map, goal, "goal", opts.clearance)
     _check_heading(road_map, start)
     blocked = road_map.blocked(opts.clearance)
     route = make_route(road_map, start, goal, opts.turns, opts.clearance, opts.via_spacing_deg)

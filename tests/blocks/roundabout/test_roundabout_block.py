@@ -9,7 +9,7 @@ import orjson
 import pytest
 
 from blocks.roundabout import scene
-from blocks.roundabout.figure15 import distance_to_path
+from wmr_study.figure15 import distance_to_path
 from blocks.roundabout.reference_block import RoundaboutReference
 from blocks.trajectory.trajectory import Trajectory
 from cosim import foxglove as fg

@@ -6,11 +6,11 @@ import re
 import numpy as np
 import pytest
 
-from blocks.study import cases
-from blocks.study.cases import Case, select
-from blocks.study.metrics import error_stats
-from blocks.study.report import step_table
-from blocks.study.runner import run_jobs, step_jobs
+from wmr_study import cases
+from wmr_study.cases import Case, select
+from wmr_study.metrics import error_stats
+from wmr_study.report import step_table
+from wmr_study.runner import run_jobs, step_jobs
 from cosim.cli import main
 from cosim.trace import export_csv
 

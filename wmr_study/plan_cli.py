@@ -1,8 +1,9 @@
 """``cosim plan``: plan a path through a roundabout from the command line.
 
 ``register(subparsers)`` adds the sub-command to an argparse subparsers object; the handler
-returns an exit code and lets ParameterError through (the cosim CLI prints it as one
-line). With no options it plans the paper's case (Figure 4): left-hand traffic, enter by
+returns an exit code and lets bad input through as ``cosim.InputError`` (a ParameterError
+naming the flag, or an output path that cannot be written; the cosim CLI prints it as one
+line, exit 2). With no options it plans the paper's case (Figure 4): left-hand traffic, enter by
 arm 0, one full turn, leave by the next arm, one obstacle.
 """
 from __future__ import annotations
@@ -10,12 +11,13 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import replace
+from pathlib import Path
 
-from cosim.errors import ParameterError
+from cosim import InputError, ParameterError
 
-from .geometry import RoundaboutSpec
-from .grid_map import build_map, load_map_file
-from .planner import PLANNERS, PlanOptions, paper_obstacle, plan
+from blocks.roundabout.geometry import RoundaboutSpec
+from blocks.roundabout.grid_map import build_map, load_map_file
+from blocks.roundabout.planner import PLANNERS, PlanOptions, paper_obstacle, plan
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -112,7 +114,35 @@ def _road_map(args):
                          spec=spec if args.rules == "params" else None)
 
 
+def _check_png(path: str) -> None:
+    """--png names a picture matplotlib can write, in an existing folder."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix and suffix not in FigureCanvasBase.get_supported_filetypes():
+        raise InputError(f"--png {path}: unknown picture format '.{suffix}' (use .png)")
+    _check_folder("--png", path)
+
+
+def _check_folder(flag: str, path: str) -> None:
+    folder = Path(path).parent
+    if not folder.is_dir():
+        raise InputError(f"{flag} {path}: no such folder {folder}")
+
+
+def _write(flag: str, path: str, write) -> None:
+    """Run ``write()``; an OSError (no permission, a folder in the way) is bad input."""
+    try:
+        write()
+    except OSError as exc:
+        raise InputError(f"{flag} {path}: cannot write ({exc.strerror or exc})") from None
+
+
 def handler(args) -> int:
+    if args.output:
+        _check_folder("-o", args.output)
+    if args.png:
+        _check_png(args.png)
     road_map = _road_map(args)
     spec = road_map.spec
     start = _numbers(args.start, 3, "start")
@@ -134,11 +164,11 @@ def handler(args) -> int:
         overrides["beam_length"] = args.beam_length
     result = plan(road_map, start, goal, args.planner, **overrides)
     if args.output:
-        result.save(args.output, beams=args.with_beams)
+        _write("-o", args.output, lambda: result.save(args.output, beams=args.with_beams))
     if args.png:
         from .plotting import plot_plan
 
-        plot_plan(road_map, result, args.png)
+        _write("--png", args.png, lambda: plot_plan(road_map, result, args.png))
     if not args.quiet:
         st = result.stats
         print(f"{args.planner.upper()} plan: {st['length_m']:.2f} m, min clearance "

@@ -13,7 +13,7 @@ from . import figures
 from .cases import CONTROLLERS, STEP_STUDY_CONTROLLERS, STEP_STUDY_DISTURBANCES
 from .metrics import loglog_slope
 from .paper import PAPER, REASONS, SHORT
-from .runner import CaseResult
+from .results import CaseResult
 
 REPORT_NAME = "report.md"
 FULL_RUN = 64.0     # s: the whole Figure 4(b) path (diagrams/paper/_base.yaml)

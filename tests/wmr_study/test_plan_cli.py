@@ -5,11 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from blocks.roundabout.cli import register
-from blocks.roundabout.compare import Case, compare, format_table
+from wmr_study.plan_cli import register
+from wmr_study.planner_compare import Case, compare, format_table
 from blocks.roundabout.planner import paper_case, plan
-from blocks.roundabout.plotting import plot_plan
-from cosim.errors import ParameterError
+from wmr_study.plotting import plot_plan
+from cosim import InputError, ParameterError
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -102,3 +102,14 @@ def test_comparison_rows_and_table():
     assert all(r["violations"] == 0 and r["min_clearance_m"] >= r["clearance_m"] for r in rows)
     table = format_table(rows)
     assert "min clr m" in table and len(table.splitlines()) == 6
+
+
+@pytest.mark.parametrize("argv, match", [
+    (("--png", "no/such/folder/plan.png"), "no such folder"),
+    (("--png", "plan.notapicture"), "unknown picture format"),
+    (("-o", "no/such/folder/path.csv"), "no such folder"),
+])
+def test_unwritable_outputs_are_input_errors_before_planning(argv, match, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(InputError, match=match):
+        run(*argv)

@@ -1,11 +1,12 @@
-"""Compare the laser simulator with the A* baseline on several maps and missions."""
+"""Compare the laser simulator with the A* baseline on several maps and missions
+(``bench/planner_compare.py``)."""
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-from .planner import paper_case, plan
-from .rules import check_path
+from blocks.roundabout.planner import paper_case, plan
+from blocks.roundabout.rules import check_path
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .metrics import tracking_error  # noqa: E402
-from .runner import CaseResult  # noqa: E402
+from .results import CaseResult  # noqa: E402
 
 COLORS = {"rac": "tab:red", "afc": "tab:blue", "rac_afc": "tab:green",
           "rac_afc_kf": "tab:purple", "rac_afc_delayed": "tab:orange"}

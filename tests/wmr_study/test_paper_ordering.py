@@ -8,8 +8,8 @@ import math
 
 import pytest
 
-from blocks.study.cases import Case
-from blocks.study.runner import case_jobs, run_jobs
+from wmr_study.cases import Case
+from wmr_study.runner import case_jobs, run_jobs
 
 STOP = 10.0
 DISTURBANCES = ("none", "constant", "harmonic")

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from blocks.study.metrics import error_stats, loglog_slope, tracking_error
+from wmr_study.metrics import error_stats, loglog_slope, tracking_error
 
 
 def _poses(xy):

@@ -18,14 +18,14 @@ import os
 from typing import Any, Mapping
 
 import numpy as np
-import orjson
-from mcap.reader import make_reader
 
-from cosim.compare import read_signals
-from cosim.errors import TraceError
+from cosim import TraceError
+from cosim.recording import read_messages, read_signals
 
-from . import scene
-from .plotting import _figure, draw_map, frame_map_axes
+from blocks.roundabout import scene
+from blocks.roundabout.reference_block import RoundaboutReference
+
+from .plotting import draw_map, frame_map_axes, new_figure
 
 REF, PLANT, KF = "/ref/pose", "/plant/pose", "/kf/pose"
 
@@ -33,13 +33,8 @@ REF, PLANT, KF = "/ref/pose", "/plant/pose", "/kf/pose"
 def read_plan(trace: str | os.PathLike):
     """(RoadMap, PlanResult) from a trace's /map, /plan/path and /plan/beams messages."""
     found: dict[str, dict] = {}
-    with open(trace, "rb") as f:
-        try:
-            for _, channel, message in make_reader(f).iter_messages(
-                    topics=["/map", "/plan/path", "/plan/beams"]):
-                found.setdefault(channel.topic, orjson.loads(message.data))
-        except Exception as exc:  # a damaged file: one line
-            raise TraceError(f"{trace}: cannot read the trace ({exc})") from None
+    for topic, _, _, message in read_messages(trace, ["/map", "/plan/path", "/plan/beams"]):
+        found.setdefault(topic, message)
     if "/map" not in found or "/plan/path" not in found:
         raise TraceError(f"{trace}: no /map and /plan/path messages (not a roundabout_reference "
                          "run, or publish: false)")
@@ -50,8 +45,8 @@ def read_plan(trace: str | os.PathLike):
 def _xy(signals, topic: str):
     if topic not in signals:
         return None
-    t, fields = signals[topic]
-    return t, np.column_stack([fields["x"], fields["y"]])
+    s = signals[topic]
+    return s.t_ns, s.columns("x", "y")
 
 
 def _common(a, b):
@@ -107,14 +102,18 @@ def tracking_numbers(signals: Mapping, path) -> dict[str, float]:
     return out
 
 
-def _plan_of(trace, params):
-    if params is None:
-        return read_plan(trace)
-    from .reference_block import RoundaboutReference
-    from cosim.instance import create
-
-    block = create(RoundaboutReference, "ref", dict(params))
+def plan_from_params(params: Mapping[str, Any]):
+    """(RoadMap, PlanResult) as a ``roundabout_reference`` block with ``params`` plans them:
+    the block built as a Python object, its parameters coerced, its check() run."""
+    values = {p.name: p.coerce(params[p.name]) for p in RoundaboutReference.params
+              if p.name in params}
+    block = RoundaboutReference("ref", values)
+    block.check()
     return block.road_map, block.plan
+
+
+def _plan_of(trace, params):
+    return read_plan(trace) if params is None else plan_from_params(params)
 
 
 def figure15(trace: str | os.PathLike, png: str | os.PathLike,
@@ -122,9 +121,9 @@ def figure15(trace: str | os.PathLike, png: str | os.PathLike,
     """Draw map, beams, planned path, driven (plant) and KF paths of ``trace`` into ``png``
     with the tracking errors over time; return the numbers of :func:`tracking_numbers`."""
     road_map, result = _plan_of(trace, params)
-    signals = read_signals(trace, topics=[REF, PLANT, KF])
+    signals = read_signals(trace, [REF, PLANT, KF])
     numbers = tracking_numbers(signals, result.path)
-    fig = _figure((8, 10.5))
+    fig = new_figure((8, 10.5))
     ax = fig.add_axes((0.1, 0.33, 0.85, 0.62))
     draw_map(ax, road_map)
     _draw_plan(ax, result)

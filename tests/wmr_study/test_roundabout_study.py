@@ -10,12 +10,12 @@ import orjson
 import pytest
 from mcap.reader import make_reader
 
-from blocks.roundabout.figure15 import figure15
+from wmr_study.figure15 import figure15
 from cosim.cli import main
 from cosim.diagram import load
 from cosim.elaborate import elaborate
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 MAIN = ROOT / "diagrams" / "roundabout_rac_afc_kf.yaml"
 VARIANTS = sorted((ROOT / "diagrams" / "roundabout").glob("*.yaml"))
 REFERENCE = Path("/work/shared/reference/foxglove-jsonschema")

@@ -15,7 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from cosim.errors import InputError
+from cosim import InputError
 
 from .cases import STEP_STUDY_STOP_TIME, select, step_study_runs
 
@@ -103,7 +103,7 @@ def cmd_report(args) -> int:
 
 def _roundabout(trace: Path, out: Path) -> tuple[str, str, dict]:
     """Figure 15 of a roundabout run's trace, drawn into the report folder."""
-    from blocks.roundabout.figure15 import figure15
+    from .figure15 import figure15
     png = out / f"fig15_{trace.stem}.png"
     return trace.stem, png.name, figure15(trace, png)
 
@@ -113,7 +113,7 @@ def _progress(r) -> None:
 
 
 def _from_traces(folder: Path, sel, spec: str):
-    from .runner import find_trace, result_from_trace
+    from .results import find_trace, result_from_trace
     if not folder.is_dir():
         raise InputError(f"--from-traces {folder}: no such folder")
     results, missing = {}, []

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from cosim.errors import InputError
+from cosim import InputError
 
 CONTROLLERS: dict[str, str] = {
     "rac": "RAC",
@@ -35,7 +35,7 @@ STEP_STUDY_DISTURBANCES = ("constant", "harmonic")
 
 def diagram_dir() -> Path:
     """``diagrams/paper`` of the source tree (editable install), else of the current folder."""
-    here = Path(__file__).resolve().parents[2] / "diagrams" / "paper"
+    here = Path(__file__).resolve().parents[1] / "diagrams" / "paper"
     return here if here.is_dir() else Path("diagrams") / "paper"
 
 

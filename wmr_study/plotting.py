@@ -9,7 +9,8 @@ import math
 import numpy as np
 
 
-def _figure(size):
+def new_figure(size):
+    """A matplotlib Figure on its own Agg canvas (the global backend is not touched)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -47,7 +48,7 @@ def plot_plan(road_map, result, path_png, driven=None, title: str | None = None,
     driven trajectory (list of [x, y]) as in the paper's Figure 15."""
     from matplotlib.collections import LineCollection
 
-    fig = _figure((8, 8))
+    fig = new_figure((8, 8))
     ax = fig.add_subplot(1, 1, 1)
     draw_map(ax, road_map)
     beams = result.beams
