@@ -82,6 +82,8 @@ class LoopPolicy:
 AUTO_STOP_EXTRA = 1.0
 MAX_STEPS = 10**9
 """Most base steps in one run (about 10 h of wall time at 36 us per step)."""
+MAX_PORT_SIZE = 1_000_000
+"""Most elements in one port or element selection."""
 MAX_INT = 2**53
 """Largest integer accepted where the diagram format wants a number (exact as a float)."""
 """``stop_time: auto`` runs this long [s] past the longest block ``duration`` (settling)."""
@@ -620,6 +622,8 @@ def _parse_selection(sel: str) -> Selection:
             raise ValueError(f"selection [{sel}] must be integers like [0:2]") from None
         if start < 0 or (stop is not None and stop <= start):
             raise ValueError(f"selection [{sel}] is empty or negative")
+        if max(start, stop or 0) > MAX_PORT_SIZE:
+            raise ValueError(f"selection [{sel}]: ports have at most {MAX_PORT_SIZE} elements")
         return Selection(None, start, stop, s)
     try:
         idx = tuple(int(x) for x in s.split(","))
@@ -627,6 +631,8 @@ def _parse_selection(sel: str) -> Selection:
         raise ValueError(f"selection [{sel}] must be integers like [0], [0,2] or [0:2]") from None
     if any(i < 0 for i in idx):
         raise ValueError(f"selection [{sel}]: indices are 0-based and >= 0")
+    if max(idx) >= MAX_PORT_SIZE:
+        raise ValueError(f"selection [{sel}]: ports have at most {MAX_PORT_SIZE} elements")
     return Selection(idx, text=s)
 
 

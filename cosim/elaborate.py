@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .block import BASE, CONTINUOUS, Block, Port
-from .diagram import ConnectionSpec, DiagramSpec, step_count
+from .diagram import MAX_PORT_SIZE, ConnectionSpec, DiagramSpec, step_count
 from .errors import DiagramError, Location, ParameterError, Problem
 from .yamlsrc import KEY
 from .graph import Loop, describe_loop, find_loops, loop_allowed
@@ -296,6 +296,7 @@ def _resolve_sizes(spec, nodes, conns, P) -> None:
                 P.append(Problem(_param_msg(exc), bs.param_where.get(exc.param) or bs.where,
                                  block=name, hint=exc.hint))
                 node.out_sizes = {p: 1 for p in node.outputs}
+            _limit_sizes(spec, node, P)
             pending.discard(name)
             progress = True
             partial = False
@@ -308,6 +309,17 @@ def _resolve_sizes(spec, nodes, conns, P) -> None:
                          nodes[name].where, block=name,
                          hint="give one block in the loop an explicit size"))
         nodes[name].unresolved = True
+
+
+def _limit_sizes(spec, node, P) -> None:
+    """Refuse ports larger than MAX_PORT_SIZE before any buffer is allocated."""
+    for sizes in (node.in_sizes, node.out_sizes):
+        for port, n in sizes.items():
+            if not isinstance(n, int) or not 0 <= n <= MAX_PORT_SIZE:
+                P.append(Problem(f"port size {n} is out of range (0 .. {MAX_PORT_SIZE})",
+                                 spec.blocks[node.name].where, block=node.name, port=port,
+                                 hint="check the size parameters"))
+                sizes[port] = 1
 
 
 def _input_sizes(nodes, name, drivers, P, guess: bool) -> dict[str, int] | None:

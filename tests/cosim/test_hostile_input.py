@@ -43,6 +43,11 @@ CASES = {
                                  r"not a whole number of steps.*use 0\.1 or 0\.11", 2),
     "$ref cycle": (BASE.replace("k: 2.0", "k: $a") + "parameters: {a: $b, b: $a}\n",
                    r"reference cycle: \$a -> \$b -> \$a", 5),
+    "huge slice": (BASE.replace("[c.y -> g.u]", "['c.y[0:2000000000] -> g.u']"),
+                   r"ports have at most 1000000 elements", 6),
+    "huge mux": (BASE.replace("connections:", "  m: {type: mux, params: {sizes: [1, 1000000000]}}"
+                                              "\nconnections:"),
+                 r"port 'u2': port size 1000000000 is out of range", 6),
     "self reference in a list": (BASE.replace("k: 2.0", "k: $n") + "parameters: {n: [$n]}\n",
                                  r"reference cycle: \$n -> \$n", 5),
 }
@@ -134,3 +139,4 @@ def test_docs_state_every_limit_with_its_value():
     assert f"| {yamlsrc.MAX_NUMBER_CHARS} |" in section
     assert f"| at most 2^{diagram.MAX_INT.bit_length() - 1} |" in section
     assert f"| {diagram.MAX_STEPS:.0e} |".replace("e+0", "e") in section
+    assert f"| {diagram.MAX_PORT_SIZE} |" in section
