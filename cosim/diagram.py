@@ -178,6 +178,15 @@ def load(path: str | Path, overrides: list[str] | None = None) -> DiagramSpec:
     return parse(data, marks, str(path), texts)
 
 
+def load_merged(path: str | Path, overrides: list[str] | None = None) -> dict:
+    """The diagram as one plain mapping: ``extends`` merged in and overrides applied (what
+    :func:`load` parses); ``yaml.safe_dump`` of it is a standalone, fully resolved diagram."""
+    data, marks, _ = _load_with_bases(Path(path), [])
+    if overrides:
+        apply_overrides(data, marks, overrides)
+    return data
+
+
 def loads(text: str, file: str = "<diagram>", overrides: list[str] | None = None) -> DiagramSpec:
     """Parse a diagram from text (``extends`` is resolved relative to the current folder)."""
     data, marks = load_text(text, file)
