@@ -40,10 +40,10 @@ class Unicycle(Block):
         point [2] (any): look-ahead point P
     """
 
-    inputs = (Port("u", 2, feedthrough=False),)
-    outputs = (Port("pose", 3), Port("point", 2))
-    params = (Param("l", "float", L, doc="look-ahead distance"),
-              Param("x0", "vector", [R + 0.3, -0.2, 1.2], size=3, doc="initial pose"))
+    inputs = (Port("u", size=2, feedthrough=False),)
+    outputs = (Port("pose", size=3), Port("point", size=2))
+    params = (Param("l", kind="float", default=L, doc="look-ahead distance"),
+              Param("x0", kind="vector", default=[R + 0.3, -0.2, 1.2], size=3, doc="initial pose"))
     n_states = 3
 
     def initialize(self, ctx):
@@ -95,9 +95,10 @@ class Tracker(Block):
         cmd [2] (any): [v, w]
     """
 
-    inputs = (Port("e", 2), Port("vref", 2), Port("pose", 3))
-    outputs = (Port("cmd", 2),)
-    params = (Param("k", "float", K, doc="gain"), Param("l", "float", L, doc="look-ahead"))
+    inputs = (Port("e", size=2), Port("vref", size=2), Port("pose", size=3))
+    outputs = (Port("cmd", size=2),)
+    params = (Param("k", kind="float", default=K,
+                    doc="gain"), Param("l", kind="float", default=L, doc="look-ahead"))
 
     def initialize(self, ctx):
         if FAST:

@@ -35,14 +35,9 @@ INHERIT = "*"
 REQUIRED = object()
 """Default of a parameter the diagram must set."""
 
-_RESERVED = {
-    "name", "x", "ctx", "sample_time", "inputs", "outputs", "params", "n_states",
-    "initialize", "output", "update", "derivatives", "terminate", "check", "type_name",
-    "port_specs", "resolve_sizes", "state_names",
-}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Port:
     """A port: name, size (int, parameter name, or INHERIT), unit (None = any), doc.
 
@@ -53,9 +48,10 @@ class Port:
     ``depends``: (outputs only) the feedthrough inputs this output reads at the same time;
     None (default) means all of them. E.g. a plant's pose depends on none (its state only)
     while its acceleration depends on the torque input.
+    Everything after the name is keyword-only: ``Port("u", size=2, unit="m")``.
     """
 
-    name: str
+    name: str = field(kw_only=False)
     size: int | str = 1
     unit: str | None = None
     doc: str = ""
@@ -70,16 +66,16 @@ class Port:
 PARAM_KINDS = ("float", "int", "bool", "str", "choice", "vector", "matrix", "any")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Param:
     """A typed parameter with default, unit, inclusive bounds and a one-line doc.
 
     kind: one of ``float int bool str choice vector matrix any``. ``size`` fixes a
     vector's length; ``low``/``high`` bound every element of numeric kinds; ``choices``
-    lists the allowed values of a ``choice``.
+    lists the allowed values of a ``choice``. Everything after the name is keyword-only.
     """
 
-    name: str
+    name: str = field(kw_only=False)
     kind: str = "float"
     default: Any = REQUIRED
     unit: str = ""
@@ -216,7 +212,7 @@ class Block:
         for n in names:
             if n in seen:
                 raise TypeError(f"{cls.__name__}: name {n!r} used twice (ports and params)")
-            if n in _RESERVED or n.startswith("_"):
+            if n in RESERVED_NAMES or n.startswith("_"):
                 raise TypeError(f"{cls.__name__}: name {n!r} is reserved")
             seen.add(n)
 
@@ -286,3 +282,11 @@ class Block:
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r}>"
+
+
+RESERVED_NAMES: frozenset[str] = frozenset(
+    {n for n in vars(Block) if not n.startswith("_")}  # attributes and methods of Block
+    | {"name", "x", "ctx", "state_names"})
+"""Names a port or parameter may not take: every public attribute and method of
+:class:`Block`, the instance attributes ``name`` and ``x``, ``ctx`` (what initialize is
+handed) and ``state_names`` (the optional per-block list of state names)."""

@@ -19,10 +19,10 @@ class Integrator(Block):
     """
 
     type_name = "integrator"
-    inputs = (Port("u", INHERIT, None, "signal to integrate", feedthrough=False),)
-    outputs = (Port("y", INHERIT, None, "the integral of u plus initial", like="u"),)
-    params = (Param("initial", "any", 0.0, "",
-                    "initial state: a number (every element) or a list"),)
+    inputs = (Port("u", size=INHERIT, doc="signal to integrate", feedthrough=False),)
+    outputs = (Port("y", size=INHERIT, doc="the integral of u plus initial", like="u"),)
+    params = (Param("initial", kind="any", default=0.0,
+                    doc="initial state: a number (every element) or a list"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:

@@ -19,14 +19,16 @@ class StateSpace(LinearSystem, Block):
     """
 
     type_name = "state_space"
-    inputs = (Port("u", INHERIT, None, "input vector"),)
-    outputs = (Port("y", INHERIT, None, "output vector"),)
+    inputs = (Port("u", size=INHERIT, doc="input vector"),)
+    outputs = (Port("y", size=INHERIT, doc="output vector"),)
     params = (
-        Param("A", "matrix", doc="state matrix, n x n (list of rows)"),
-        Param("B", "matrix", doc="input matrix, n x m"),
-        Param("C", "matrix", doc="output matrix, p x n"),
-        Param("D", "matrix", [], "", "feedthrough matrix, p x m ([] for zeros)"),
-        Param("x0", "vector", [], "", "initial state, n values ([] for zeros)"),
+        Param("A", kind="matrix", doc="state matrix, n x n (list of rows)"),
+        Param("B", kind="matrix", doc="input matrix, n x m"),
+        Param("C", kind="matrix", doc="output matrix, p x n"),
+        Param("D", kind="matrix", default=[],
+              doc="feedthrough matrix, p x m ([] for zeros)"),
+        Param("x0", kind="vector", default=[],
+              doc="initial state, n values ([] for zeros)"),
     )
     sample_time = CONTINUOUS
 

@@ -22,11 +22,11 @@ class TransferFn(StateSpace):
     """
 
     type_name = "transfer_fn"
-    inputs = (Port("u", 1, None, "input signal"),)
-    outputs = (Port("y", 1, None, "filtered signal"),)
+    inputs = (Port("u", size=1, doc="input signal"),)
+    outputs = (Port("y", size=1, doc="filtered signal"),)
     params = (
-        Param("num", "vector", doc="numerator coefficients, descending powers of s"),
-        Param("den", "vector", doc="denominator coefficients, descending powers of s"),
+        Param("num", kind="vector", doc="numerator coefficients, descending powers of s"),
+        Param("den", kind="vector", doc="denominator coefficients, descending powers of s"),
     )
     sample_time = CONTINUOUS
 

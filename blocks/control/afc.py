@@ -44,27 +44,29 @@ class Afc(Block):
 
     type_name = "afc"
     inputs = (
-        Port("torque_cmd", 2, "N m", "outer-loop torque command", elements=_WHEELS),
-        Port("torque_meas", 2, "N m", "measured applied torque", elements=_WHEELS),
-        Port("wheel_accel", 2, "rad/s^2", "measured wheel accelerations", elements=_WHEELS),
-        Port("inertia", 2, "kg m^2", "IN diagonal", optional=True, elements=_WHEELS),
+        Port("torque_cmd", size=2, unit="N m", doc="outer-loop torque command", elements=_WHEELS),
+        Port("torque_meas", size=2, unit="N m", doc="measured applied torque", elements=_WHEELS),
+        Port("wheel_accel", size=2, unit="rad/s^2", doc="measured wheel accelerations",
+             elements=_WHEELS),
+        Port("inertia", size=2, unit="kg m^2", doc="IN diagonal", optional=True, elements=_WHEELS),
     )
     outputs = (
-        Port("torque", 2, "N m", "compensated torque", elements=_WHEELS),
-        Port("current_cmd", 2, "A", "motor current command", elements=_WHEELS),
-        Port("disturbance_est", 2, "N m", "estimated disturbance", elements=_WHEELS),
+        Port("torque", size=2, unit="N m", doc="compensated torque", elements=_WHEELS),
+        Port("current_cmd", size=2, unit="A", doc="motor current command", elements=_WHEELS),
+        Port("disturbance_est", size=2, unit="N m", doc="estimated disturbance", elements=_WHEELS),
     )
     params = (
-        Param("form", "choice", "ideal", "",
-              "ideal: solved algebraic loop; delayed: previous sample's measurements",
+        Param("form", kind="choice", default="ideal",
+              doc="ideal: solved algebraic loop; delayed: previous sample's measurements",
               choices=("ideal", "delayed")),
-        Param("inertia_source", "choice", "model", "", "where IN comes from",
+        Param("inertia_source", kind="choice", default="model", doc="where IN comes from",
               choices=("model", "constant", "input")),
-        Param("inertia_value", "vector", [], "kg m^2",
-              "IN diagonal [right, left] for inertia_source constant"),
-        Param("kt", "float", 0.265, "N m/A", "motor torque constant for current_cmd", low=0.0),
-        Param("filter_time_constant", "float", 0.0, "s",
-              "low-pass on the estimate, delayed form only (0 = off)", low=0.0),
+        Param("inertia_value", kind="vector", default=[], unit="kg m^2",
+              doc="IN diagonal [right, left] for inertia_source constant"),
+        Param("kt", kind="float", default=0.265, unit="N m/A",
+              doc="motor torque constant for current_cmd", low=0.0),
+        Param("filter_time_constant", kind="float", default=0.0, unit="s",
+              doc="low-pass on the estimate, delayed form only (0 = off)", low=0.0),
     ) + ROBOT_PARAMS
     sample_time = CONTINUOUS
 

@@ -109,17 +109,18 @@ class FuzzyInertia(Block):
     """
 
     type_name = "fuzzy_inertia"
-    inputs = (Port("phi", 1, "rad", "heading of the robot"),)
-    outputs = (Port("inertia", 2, "kg m^2", "estimated inertias [IN_R, IN_L]",
+    inputs = (Port("phi", size=1, unit="rad", doc="heading of the robot"),)
+    outputs = (Port("inertia", size=2, unit="kg m^2", doc="estimated inertias [IN_R, IN_L]",
                     elements=("IN_R", "IN_L")),)
     params = (
-        Param("phi_bounds", "vector", list(PHI_BOUNDS_DEG), "deg",
-              "bounds of the input ranges VL, L, M, H, VH (Table 1)", size=6),
-        Param("inertia_bounds", "vector", list(INERTIA_BOUNDS), "kg m^2",
-              "bounds of the output ranges VS, S, M, L, VL (Table 2)", size=6),
-        Param("wrap", "bool", True, "", "wrap phi to (-180, 180] deg before saturating"),
-        Param("lut_points", "int", 2001, "",
-              "nodes of the interpolation table (0 = exact inference every call)", low=0),
+        Param("phi_bounds", kind="vector", default=list(PHI_BOUNDS_DEG), unit="deg",
+              doc="bounds of the input ranges VL, L, M, H, VH (Table 1)", size=6),
+        Param("inertia_bounds", kind="vector", default=list(INERTIA_BOUNDS), unit="kg m^2",
+              doc="bounds of the output ranges VS, S, M, L, VL (Table 2)", size=6),
+        Param("wrap", kind="bool", default=True,
+              doc="wrap phi to (-180, 180] deg before saturating"),
+        Param("lut_points", kind="int", default=2001,
+              doc="nodes of the interpolation table (0 = exact inference every call)", low=0),
     )
     sample_time = CONTINUOUS
 

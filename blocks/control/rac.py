@@ -47,30 +47,34 @@ class Rac(Block):
 
     type_name = "rac"
     inputs = (
-        Port("pose_ref", 3, None, "reference pose", elements=_POSE),
-        Port("vel_ref", 3, None, "reference velocity", elements=_POSE),
-        Port("acc_ref", 3, None, "reference acceleration", elements=_POSE),
-        Port("pose", 3, None, "pose", elements=_POSE),
-        Port("velocity", 3, None, "velocity", elements=_POSE),
-        Port("inertia", 2, "kg m^2", "IN diagonal", optional=True, elements=_WHEELS),
+        Port("pose_ref", size=3, doc="reference pose", elements=_POSE),
+        Port("vel_ref", size=3, doc="reference velocity", elements=_POSE),
+        Port("acc_ref", size=3, doc="reference acceleration", elements=_POSE),
+        Port("pose", size=3, doc="pose", elements=_POSE),
+        Port("velocity", size=3, doc="velocity", elements=_POSE),
+        Port("inertia", size=2, unit="kg m^2", doc="IN diagonal", optional=True, elements=_WHEELS),
     )
     outputs = (
-        Port("wheel_accel_cmd", 2, "rad/s^2", "wheel acceleration command", elements=_WHEELS),
-        Port("torque", 2, "N m", "torque command", elements=_WHEELS),
-        Port("error", 3, None, "tracking error", elements=("e_x", "e_y", "e_phi")),
+        Port("wheel_accel_cmd", size=2, unit="rad/s^2", doc="wheel acceleration command",
+             elements=_WHEELS),
+        Port("torque", size=2, unit="N m", doc="torque command", elements=_WHEELS),
+        Port("error", size=3, doc="tracking error", elements=("e_x", "e_y", "e_phi")),
     )
     params = (
-        Param("kp", "vector", [2.0, 2.0, 2.0], "1/s^2", "K_p per axis [x, y, phi]", size=3),
-        Param("kd", "vector", [1.0, 1.0, 1.0], "1/s", "K_d per axis [x, y, phi]", size=3),
-        Param("mapping", "choice", "lookahead", "", "how the errors become wheel accelerations",
+        Param("kp", kind="vector", default=[2.0, 2.0, 2.0], unit="1/s^2",
+              doc="K_p per axis [x, y, phi]", size=3),
+        Param("kd", kind="vector", default=[1.0, 1.0, 1.0], unit="1/s",
+              doc="K_d per axis [x, y, phi]", size=3),
+        Param("mapping", kind="choice", default="lookahead",
+              doc="how the errors become wheel accelerations",
               choices=("lookahead", "pseudo_inverse")),
-        Param("torque_map", "choice", "inertia", "",
-              "inertia: IN theta_ddot (paper); computed_torque: M_red theta_ddot + c(eta)",
+        Param("torque_map", kind="choice", default="inertia",
+              doc="inertia: IN theta_ddot (paper); computed_torque: M_red theta_ddot + c(eta)",
               choices=("inertia", "computed_torque")),
-        Param("inertia_source", "choice", "model", "", "where IN comes from",
+        Param("inertia_source", kind="choice", default="model", doc="where IN comes from",
               choices=("model", "constant", "input")),
-        Param("inertia_value", "vector", [], "kg m^2",
-              "IN diagonal [right, left] for inertia_source constant"),
+        Param("inertia_value", kind="vector", default=[], unit="kg m^2",
+              doc="IN diagonal [right, left] for inertia_source constant"),
     ) + ROBOT_PARAMS
     sample_time = CONTINUOUS
 

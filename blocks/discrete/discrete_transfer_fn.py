@@ -23,11 +23,11 @@ class DiscreteTransferFn(DiscreteStateSpace):
     """
 
     type_name = "discrete_transfer_fn"
-    inputs = (Port("u", 1, None, "input signal"),)
-    outputs = (Port("y", 1, None, "filtered signal"),)
+    inputs = (Port("u", size=1, doc="input signal"),)
+    outputs = (Port("y", size=1, doc="filtered signal"),)
     params = (
-        Param("num", "vector", doc="numerator coefficients, descending powers of z"),
-        Param("den", "vector", doc="denominator coefficients, descending powers of z"),
+        Param("num", kind="vector", doc="numerator coefficients, descending powers of z"),
+        Param("den", kind="vector", doc="denominator coefficients, descending powers of z"),
     )
     sample_time = BASE
 

@@ -19,10 +19,11 @@ class UnitDelay(Block):
     """
 
     type_name = "unit_delay"
-    inputs = (Port("u", INHERIT, None, "signal to delay", feedthrough=False),)
-    outputs = (Port("y", INHERIT, None, "the input of the previous sample", like="u"),)
-    params = (Param("initial", "any", 0.0, "",
-                    "output at the first sample: a number (every element) or a list"),)
+    inputs = (Port("u", size=INHERIT, doc="signal to delay", feedthrough=False),)
+    outputs = (Port("y", size=INHERIT, doc="the input of the previous sample",
+                    like="u"),)
+    params = (Param("initial", kind="any", default=0.0,
+                    doc="output at the first sample: a number (every element) or a list"),)
     sample_time = BASE
 
     def check(self) -> None:

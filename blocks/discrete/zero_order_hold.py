@@ -18,8 +18,8 @@ class ZeroOrderHold(Block):
     """
 
     type_name = "zero_order_hold"
-    inputs = (Port("u", INHERIT, None, "signal to sample"),)
-    outputs = (Port("y", INHERIT, None, "the sampled and held signal", like="u"),)
+    inputs = (Port("u", size=INHERIT, doc="signal to sample"),)
+    outputs = (Port("y", size=INHERIT, doc="the sampled and held signal", like="u"),)
     sample_time = BASE
 
     def output(self, t: float) -> None:

@@ -14,9 +14,10 @@ class ConstantTorque(Block):
     """
 
     type_name = "constant_torque"
-    outputs = (Port("torque", 2, "N m", "disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques", elements=_WHEELS),)
     params = (
-        Param("value", "vector", [0.1, 0.1], "N m", "torque per wheel [right, left]", size=2),
+        Param("value", kind="vector", default=[0.1, 0.1], unit="N m",
+              doc="torque per wheel [right, left]", size=2),
     )
     sample_time = CONTINUOUS
 

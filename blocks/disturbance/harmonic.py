@@ -19,12 +19,14 @@ class HarmonicTorque(Block):
     """
 
     type_name = "harmonic_torque"
-    outputs = (Port("torque", 2, "N m", "disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques", elements=_WHEELS),)
     params = (
-        Param("amplitude", "vector", [10000.0, 10000.0], "N m", "amplitude per wheel", size=2),
-        Param("frequency", "vector", [1.0, 1.0], "rad/s", "angular frequency per wheel",
-              size=2),
-        Param("phase", "vector", [0.0, math.pi / 2], "rad", "phase per wheel", size=2),
+        Param("amplitude", kind="vector", default=[10000.0, 10000.0], unit="N m",
+              doc="amplitude per wheel", size=2),
+        Param("frequency", kind="vector", default=[1.0, 1.0], unit="rad/s",
+              doc="angular frequency per wheel", size=2),
+        Param("phase", kind="vector", default=[0.0, math.pi / 2], unit="rad",
+              doc="phase per wheel", size=2),
     )
     sample_time = CONTINUOUS
 

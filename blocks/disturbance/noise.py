@@ -20,10 +20,11 @@ class TorqueNoise(Block):
     """
 
     type_name = "torque_noise"
-    outputs = (Port("torque", 2, "N m", "disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques", elements=_WHEELS),)
     params = (
-        Param("std", "vector", [0.1, 0.1], "N m", "standard deviation per wheel", size=2),
-        Param("mean", "vector", [0.0, 0.0], "N m", "mean per wheel", size=2),
+        Param("std", kind="vector", default=[0.1, 0.1], unit="N m",
+              doc="standard deviation per wheel", size=2),
+        Param("mean", kind="vector", default=[0.0, 0.0], unit="N m", doc="mean per wheel", size=2),
     )
     sample_time = BASE
 

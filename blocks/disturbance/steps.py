@@ -19,12 +19,13 @@ class TorqueSteps(Block):
     """
 
     type_name = "torque_steps"
-    outputs = (Port("torque", 2, "N m", "disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques", elements=_WHEELS),)
     params = (
-        Param("times", "vector", [1.0], "s", "step times, increasing"),
-        Param("values", "matrix", [[0.1, 0.1]], "N m",
-              "torque [right, left] from each step time on, one row per time"),
-        Param("initial", "vector", [0.0, 0.0], "N m", "torque before the first step", size=2),
+        Param("times", kind="vector", default=[1.0], unit="s", doc="step times, increasing"),
+        Param("values", kind="matrix", default=[[0.1, 0.1]], unit="N m",
+              doc="torque [right, left] from each step time on, one row per time"),
+        Param("initial", kind="vector", default=[0.0, 0.0], unit="N m",
+              doc="torque before the first step", size=2),
     )
     sample_time = CONTINUOUS
 

@@ -42,28 +42,32 @@ class KalmanPose(Block):
 
     type_name = "kalman_pose"
     inputs = (
-        Port("u", 2, None, "V, phi_dot", feedthrough=False, elements=("V", "phi_dot")),
-        Port("z", 3, None, "measured x, y, phi", feedthrough=False, elements=_POSE),
+        Port("u", size=2, doc="V, phi_dot", feedthrough=False,
+             elements=("V", "phi_dot")),
+        Port("z", size=3, doc="measured x, y, phi", feedthrough=False, elements=_POSE),
     )
     outputs = (
-        Port("pose", 3, None, "estimated x, y, phi", elements=_POSE),
-        Port("variance", 3, None, "diagonal of the scaled covariance", elements=_POSE),
+        Port("pose", size=3, doc="estimated x, y, phi", elements=_POSE),
+        Port("variance", size=3, doc="diagonal of the scaled covariance",
+             elements=_POSE),
     )
     params = (
-        Param("Q", "vector", [0.001] * 3, "", "diagonal of the process covariance Q (eq 35)",
-              low=0.0, size=3),
-        Param("R", "vector", [1.0] * 3, "", "diagonal of the measurement covariance R (eq 35)",
-              size=3),
-        Param("xi", "float", 3.0, "", "forgetting factor xi of eq 35 (1 = constant Q, R)",
-              low=1.0),
-        Param("d", "float", SIMULATION["d"], "m", "offset of the tracked point ahead of the axle"),
-        Param("pose0", "vector", [0.0, 0.0, 0.0], "", "initial estimate [x m, y m, phi rad]",
-              size=3),
-        Param("P0", "vector", [1.0] * 3, "", "diagonal of the initial covariance", low=0.0,
-              size=3),
-        Param("wrap_innovation", "bool", True, "", "wrap the heading innovation to (-pi, pi]"),
-        Param("max_variance", "float", 1e6, "",
-              "raise if a (scaled) variance exceeds this: the filter diverges"),
+        Param("Q", kind="vector", default=[0.001] * 3,
+              doc="diagonal of the process covariance Q (eq 35)", low=0.0, size=3),
+        Param("R", kind="vector", default=[1.0] * 3,
+              doc="diagonal of the measurement covariance R (eq 35)", size=3),
+        Param("xi", kind="float", default=3.0,
+              doc="forgetting factor xi of eq 35 (1 = constant Q, R)", low=1.0),
+        Param("d", kind="float", default=SIMULATION["d"], unit="m",
+              doc="offset of the tracked point ahead of the axle"),
+        Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],
+              doc="initial estimate [x m, y m, phi rad]", size=3),
+        Param("P0", kind="vector", default=[1.0] * 3,
+              doc="diagonal of the initial covariance", low=0.0, size=3),
+        Param("wrap_innovation", kind="bool", default=True,
+              doc="wrap the heading innovation to (-pi, pi]"),
+        Param("max_variance", kind="float", default=1e6,
+              doc="raise if a (scaled) variance exceeds this: the filter diverges"),
     )
     sample_time = BASE
 

@@ -24,10 +24,10 @@ class Gain(Block):
     """
 
     type_name = "gain"
-    inputs = (Port("u", INHERIT, None, "signal to scale"),)
-    outputs = (Port("y", INHERIT, None, "k times u"),)
-    params = (Param("k", "any", 1.0, "",
-                    "a number, a list (elementwise) or a list of rows (matrix K in y = K u)"),)
+    inputs = (Port("u", size=INHERIT, doc="signal to scale"),)
+    outputs = (Port("y", size=INHERIT, doc="k times u"),)
+    params = (Param("k", kind="any", default=1.0,
+                    doc="a number, a list (elementwise) or a list of rows (matrix K in y = K u)"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:

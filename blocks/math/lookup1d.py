@@ -23,13 +23,14 @@ class Lookup1D(Block):
     """
 
     type_name = "lookup1d"
-    inputs = (Port("u", INHERIT, None, "where to look up"),)
-    outputs = (Port("y", INHERIT, None, "the interpolated values", like="u"),)
+    inputs = (Port("u", size=INHERIT, doc="where to look up"),)
+    outputs = (Port("y", size=INHERIT, doc="the interpolated values", like="u"),)
     params = (
-        Param("breakpoints", "vector", doc="input values of the table, strictly increasing"),
-        Param("values", "vector", doc="output values at the breakpoints"),
-        Param("extrapolation", "choice", "clip", "", "outside the table: clip (hold the "
-              "end values) or linear (extend the end segments)", choices=("clip", "linear")),
+        Param("breakpoints", kind="vector", doc="input values of the table, strictly increasing"),
+        Param("values", kind="vector", doc="output values at the breakpoints"),
+        Param("extrapolation", kind="choice", default="clip", choices=("clip", "linear"),
+              doc="outside the table: clip (hold the end values) or linear (extend the end "
+                  "segments)"),
     )
     sample_time = CONTINUOUS
 

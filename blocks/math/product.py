@@ -23,11 +23,11 @@ class Product(Block):
     """
 
     type_name = "product"
-    inputs = (Port("u1", INHERIT, None, "first factor"),
-              Port("u2", INHERIT, None, "second factor"))
-    outputs = (Port("y", INHERIT, None, "the elementwise product"),)
-    params = (Param("ops", "str", "**", "",
-                    "one * (multiply) or / (divide) per input, e.g. '**/' for u1 u2 / u3"),)
+    inputs = (Port("u1", size=INHERIT, doc="first factor"),
+              Port("u2", size=INHERIT, doc="second factor"))
+    outputs = (Port("y", size=INHERIT, doc="the elementwise product"),)
+    params = (Param("ops", kind="str", default="**",
+                    doc="one * (multiply) or / (divide) per input, e.g. '**/' for u1 u2 / u3"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:
@@ -36,7 +36,7 @@ class Product(Block):
                                  f"{self.ops!r}", "ops", hint="e.g. '*/' for u1 / u2")
 
     def port_specs(self):
-        ins = tuple(Port(f"u{i}", INHERIT, None, f"factor {i} (op {op})")
+        ins = tuple(Port(f"u{i}", size=INHERIT, doc=f"factor {i} (op {op})")
                     for i, op in enumerate(self.ops, 1))
         return ins, self.outputs
 

@@ -20,11 +20,11 @@ class Saturation(Block):
     """
 
     type_name = "saturation"
-    inputs = (Port("u", INHERIT, None, "signal to limit"),)
-    outputs = (Port("y", INHERIT, None, "the limited signal", like="u"),)
+    inputs = (Port("u", size=INHERIT, doc="signal to limit"),)
+    outputs = (Port("y", size=INHERIT, doc="the limited signal", like="u"),)
     params = (
-        Param("lower", "any", -1.0, "", "lower limit: a number or a list"),
-        Param("upper", "any", 1.0, "", "upper limit: a number or a list"),
+        Param("lower", kind="any", default=-1.0, doc="lower limit: a number or a list"),
+        Param("upper", kind="any", default=1.0, doc="upper limit: a number or a list"),
     )
     sample_time = CONTINUOUS
 

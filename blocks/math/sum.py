@@ -22,11 +22,11 @@ class Sum(Block):
     """
 
     type_name = "sum"
-    inputs = (Port("u1", INHERIT, None, "first term"),
-              Port("u2", INHERIT, None, "second term"))
-    outputs = (Port("y", INHERIT, None, "the signed sum"),)
-    params = (Param("signs", "str", "++", "",
-                    "one + or - per input, e.g. '+-+' for y = u1 - u2 + u3"),)
+    inputs = (Port("u1", size=INHERIT, doc="first term"),
+              Port("u2", size=INHERIT, doc="second term"))
+    outputs = (Port("y", size=INHERIT, doc="the signed sum"),)
+    params = (Param("signs", kind="str", default="++",
+                    doc="one + or - per input, e.g. '+-+' for y = u1 - u2 + u3"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:
@@ -35,7 +35,7 @@ class Sum(Block):
                                  f"{self.signs!r}", "signs", hint="e.g. '+-' for u1 - u2")
 
     def port_specs(self):
-        ins = tuple(Port(f"u{i}", INHERIT, None, f"term {i} (sign {s})")
+        ins = tuple(Port(f"u{i}", size=INHERIT, doc=f"term {i} (sign {s})")
                     for i, s in enumerate(self.signs, 1))
         return ins, self.outputs
 

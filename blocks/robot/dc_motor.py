@@ -33,26 +33,31 @@ class DcMotor(Block):
 
     type_name = "dc_motor"
     inputs = (
-        Port("command", 2, None, "current [A] or voltage [V] command", elements=_WHEELS),
-        Port("omega", 2, "rad/s", "wheel speeds", feedthrough=False, optional=True,
+        Port("command", size=2, doc="current [A] or voltage [V] command",
+             elements=_WHEELS),
+        Port("omega", size=2, unit="rad/s", doc="wheel speeds", feedthrough=False, optional=True,
              elements=_WHEELS),
     )
     outputs = (
-        Port("tau", 2, "N m", "wheel torques", elements=_WHEELS),
-        Port("current", 2, "A", "armature currents", elements=_WHEELS),
+        Port("tau", size=2, unit="N m", doc="wheel torques", elements=_WHEELS),
+        Port("current", size=2, unit="A", doc="armature currents", elements=_WHEELS),
     )
     params = (
-        Param("mode", "choice", "current", "", "what command is: current [A] or voltage [V]",
-              choices=("current", "voltage")),
-        Param("kt", "float", MOTOR["kt"], "N m/A", "torque constant at the wheel axis (K_t)"),
-        Param("ke", "float", 0.265, "V s/rad", "back-EMF constant at the wheel axis"),
-        Param("R", "float", 1.0, "ohm", "armature resistance"),
-        Param("L", "float", 0.001, "H", "armature inductance (> 0 in voltage mode)"),
-        Param("tau_i", "float", 0.0, "s", "current-loop time constant (0 = ideal source)"),
-        Param("gear_ratio", "float", MOTOR["gear_ratio"], "",
-              "motor-shaft speed / wheel speed (1:30)"),
-        Param("kn", "float", MOTOR["kn"], "N m/(r/min)",
-              "speed-torque constant K_n of eq 28 (documentation only)"),
+        Param("mode", kind="choice", default="current",
+              doc="what command is: current [A] or voltage [V]", choices=("current", "voltage")),
+        Param("kt", kind="float", default=MOTOR["kt"], unit="N m/A",
+              doc="torque constant at the wheel axis (K_t)"),
+        Param("ke", kind="float", default=0.265, unit="V s/rad",
+              doc="back-EMF constant at the wheel axis"),
+        Param("R", kind="float", default=1.0, unit="ohm", doc="armature resistance"),
+        Param("L", kind="float", default=0.001, unit="H",
+              doc="armature inductance (> 0 in voltage mode)"),
+        Param("tau_i", kind="float", default=0.0, unit="s",
+              doc="current-loop time constant (0 = ideal source)"),
+        Param("gear_ratio", kind="float", default=MOTOR["gear_ratio"],
+              doc="motor-shaft speed / wheel speed (1:30)"),
+        Param("kn", kind="float", default=MOTOR["kn"], unit="N m/(r/min)",
+              doc="speed-torque constant K_n of eq 28 (documentation only)"),
     )
     sample_time = CONTINUOUS
     n_states = 2

@@ -41,24 +41,28 @@ class DiffDrive(Block):
 
     type_name = "diff_drive"
     inputs = (
-        Port("torque", 2, "N m", "wheel torques", elements=_WHEELS),
-        Port("disturbance", 2, "N m", "disturbance torques", optional=True,
+        Port("torque", size=2, unit="N m", doc="wheel torques", elements=_WHEELS),
+        Port("disturbance", size=2, unit="N m", doc="disturbance torques", optional=True,
              elements=_WHEELS),
     )
     outputs = (
-        Port("pose", 3, None, "x, y, phi", elements=_POSE, depends=()),
-        Port("velocity", 3, None, "x_dot, y_dot, phi_dot", elements=_POSE, depends=()),
-        Port("body_velocity", 2, None, "V, phi_dot", elements=("V", "phi_dot"), depends=()),
-        Port("wheel_angle", 2, "rad", "wheel angles", elements=_WHEELS, depends=()),
-        Port("wheel_speed", 2, "rad/s", "wheel speeds", elements=_WHEELS, depends=()),
-        Port("wheel_accel", 2, "rad/s^2", "wheel accelerations", elements=_WHEELS),
+        Port("pose", size=3, doc="x, y, phi", elements=_POSE, depends=()),
+        Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=_POSE,
+             depends=()),
+        Port("body_velocity", size=2, doc="V, phi_dot", elements=("V", "phi_dot"),
+             depends=()),
+        Port("wheel_angle", size=2, unit="rad", doc="wheel angles", elements=_WHEELS, depends=()),
+        Port("wheel_speed", size=2, unit="rad/s", doc="wheel speeds", elements=_WHEELS,
+             depends=()),
+        Port("wheel_accel", size=2, unit="rad/s^2", doc="wheel accelerations", elements=_WHEELS),
     )
     params = ROBOT_PARAMS + (
-        Param("pose0", "vector", [0.0, 0.0, 0.0], "", "initial pose [x m, y m, phi rad]",
-              size=3),
-        Param("wheel_speed0", "vector", [0.0, 0.0], "rad/s", "initial wheel speeds", size=2),
-        Param("accel_output", "bool", True, "",
-              "provide wheel_accel (makes torque and disturbance feedthrough)"),
+        Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],
+              doc="initial pose [x m, y m, phi rad]", size=3),
+        Param("wheel_speed0", kind="vector", default=[0.0, 0.0], unit="rad/s",
+              doc="initial wheel speeds", size=2),
+        Param("accel_output", kind="bool", default=True,
+              doc="provide wheel_accel (makes torque and disturbance feedthrough)"),
     )
     sample_time = CONTINUOUS
     n_states = 7

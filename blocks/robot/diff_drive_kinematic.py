@@ -30,19 +30,21 @@ class DiffDriveKinematic(Block):
     """
 
     type_name = "diff_drive_kinematic"
-    inputs = (Port("wheel_speed", 2, "rad/s", "wheel speeds", elements=_WHEELS),)
+    inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="wheel speeds", elements=_WHEELS),)
     outputs = (
-        Port("pose", 3, None, "x, y, phi", elements=_POSE),
-        Port("velocity", 3, None, "x_dot, y_dot, phi_dot", elements=_POSE),
-        Port("body_velocity", 2, None, "V, phi_dot", elements=("V", "phi_dot")),
-        Port("wheel_angle", 2, "rad", "wheel angles", elements=_WHEELS),
+        Port("pose", size=3, doc="x, y, phi", elements=_POSE),
+        Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=_POSE),
+        Port("body_velocity", size=2, doc="V, phi_dot", elements=("V", "phi_dot")),
+        Port("wheel_angle", size=2, unit="rad", doc="wheel angles", elements=_WHEELS),
     )
     params = (
-        Param("r", "float", SIMULATION["r"], "m", "wheel radius"),
-        Param("b", "float", SIMULATION["b"], "m", "half the distance between the wheels"),
-        Param("d", "float", SIMULATION["d"], "m", "offset of the tracked point ahead of the axle"),
-        Param("pose0", "vector", [0.0, 0.0, 0.0], "", "initial pose [x m, y m, phi rad]",
-              size=3),
+        Param("r", kind="float", default=SIMULATION["r"], unit="m", doc="wheel radius"),
+        Param("b", kind="float", default=SIMULATION["b"], unit="m",
+              doc="half the distance between the wheels"),
+        Param("d", kind="float", default=SIMULATION["d"], unit="m",
+              doc="offset of the tracked point ahead of the axle"),
+        Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],
+              doc="initial pose [x m, y m, phi rad]", size=3),
     )
     sample_time = CONTINUOUS
     n_states = 5

@@ -25,11 +25,12 @@ class WorldVelocity(Block):
     """
 
     type_name = "world_velocity"
-    inputs = (Port("body_velocity", 2, None, "V [m/s], phi_dot [rad/s]", elements=("V", "phi_dot")),
-              Port("pose", 3, None, "x, y, phi (only phi is used)", elements=_POSE))
-    outputs = (Port("velocity", 3, None, "x_dot, y_dot, phi_dot", elements=_POSE),)
-    params = (Param("d", "float", SIMULATION["d"], "m", "offset of the point ahead of the axle",
-                    low=0.0),)
+    inputs = (Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]",
+                   elements=("V", "phi_dot")),
+              Port("pose", size=3, doc="x, y, phi (only phi is used)", elements=_POSE))
+    outputs = (Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=_POSE),)
+    params = (Param("d", kind="float", default=SIMULATION["d"], unit="m",
+                    doc="offset of the point ahead of the axle", low=0.0),)
     sample_time = CONTINUOUS
 
     def output(self, t: float) -> None:

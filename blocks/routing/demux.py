@@ -24,16 +24,18 @@ class Demux(Block):
     """
 
     type_name = "demux"
-    inputs = (Port("u", 2, None, "the vector to split"),)
-    outputs = (Port("y1", 1, None, "first part"), Port("y2", 1, None, "second part"))
-    params = (Param("sizes", "vector", [1, 1], "", "size of each output, e.g. [3, 2]"),)
+    inputs = (Port("u", size=2, doc="the vector to split"),)
+    outputs = (Port("y1", size=1,
+                    doc="first part"), Port("y2", size=1, doc="second part"))
+    params = (Param("sizes", kind="vector", default=[1, 1],
+                    doc="size of each output, e.g. [3, 2]"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:
         self._sizes = count_of(self.sizes, "sizes")
 
     def port_specs(self):
-        outs = tuple(Port(f"y{i}", n, None, f"part {i}")
+        outs = tuple(Port(f"y{i}", size=n, doc=f"part {i}")
                      for i, n in enumerate(self._sizes, 1))
         return (replace(self.inputs[0], size=sum(self._sizes)),), outs
 

@@ -24,16 +24,18 @@ class Mux(Block):
     """
 
     type_name = "mux"
-    inputs = (Port("u1", 1, None, "first part"), Port("u2", 1, None, "second part"))
-    outputs = (Port("y", 2, None, "the concatenation"),)
-    params = (Param("sizes", "vector", [1, 1], "", "size of each input, e.g. [3, 2]"),)
+    inputs = (Port("u1", size=1,
+                   doc="first part"), Port("u2", size=1, doc="second part"))
+    outputs = (Port("y", size=2, doc="the concatenation"),)
+    params = (Param("sizes", kind="vector", default=[1, 1],
+                    doc="size of each input, e.g. [3, 2]"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:
         self._sizes = count_of(self.sizes, "sizes")
 
     def port_specs(self):
-        ins = tuple(Port(f"u{i}", n, None, f"part {i}")
+        ins = tuple(Port(f"u{i}", size=n, doc=f"part {i}")
                     for i, n in enumerate(self._sizes, 1))
         return ins, (replace(self.outputs[0], size=sum(self._sizes)),)
 

@@ -24,10 +24,11 @@ class CameraPose(Block):
     """
 
     type_name = "camera_pose"
-    inputs = (Port("pose", 3, None, "true pose x, y, phi", elements=_POSE),)
-    outputs = (Port("pose_measured", 3, None, "measured x, y, phi", elements=_POSE),)
+    inputs = (Port("pose", size=3, doc="true pose x, y, phi", elements=_POSE),)
+    outputs = (Port("pose_measured", size=3, doc="measured x, y, phi", elements=_POSE),)
     params = noise_params(3, "", std=[0.02, 0.02, 0.01], what="x [m], y [m], phi [rad]") + (
-        Param("wrap_heading", "bool", False, "", "report phi wrapped to (-pi, pi]"),
+        Param("wrap_heading", kind="bool", default=False,
+              doc="report phi wrapped to (-pi, pi]"),
     )
     sample_time = BASE
 

@@ -33,15 +33,15 @@ class Encoder(Block):
     """
 
     type_name = "encoder"
-    inputs = (Port("wheel_angle", 2, "rad", "true wheel angles", elements=_WHEELS),)
+    inputs = (Port("wheel_angle", size=2, unit="rad", doc="true wheel angles", elements=_WHEELS),)
     outputs = (
-        Port("angle", 2, "rad", "measured wheel angles", elements=_WHEELS),
-        Port("speed", 2, "rad/s", "wheel speeds (eq 29)", elements=_WHEELS),
-        Port("accel", 2, "rad/s^2", "wheel accelerations (eq 30)", elements=_WHEELS),
+        Port("angle", size=2, unit="rad", doc="measured wheel angles", elements=_WHEELS),
+        Port("speed", size=2, unit="rad/s", doc="wheel speeds (eq 29)", elements=_WHEELS),
+        Port("accel", size=2, unit="rad/s^2", doc="wheel accelerations (eq 30)", elements=_WHEELS),
     )
     params = (
-        Param("pulses_per_rev", "int", 2000, "",
-              "pulses per wheel revolution P_rf (0 = no quantisation)", low=0),
+        Param("pulses_per_rev", kind="int", default=2000,
+              doc="pulses per wheel revolution P_rf (0 = no quantisation)", low=0),
     ) + noise_params(2, "rad", what="the wheel angle before quantisation")
     sample_time = BASE
 

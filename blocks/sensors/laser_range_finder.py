@@ -20,8 +20,9 @@ class LaserRangeFinder(Block):
     """
 
     type_name = "laser_range_finder"
-    inputs = (Port("pose", 3, None, "true pose x, y, phi", elements=("x", "y", "phi")),)
-    outputs = (Port("x_measured", 1, "m", "measured x coordinate"),)
+    inputs = (Port("pose", size=3, doc="true pose x, y, phi",
+                   elements=("x", "y", "phi")),)
+    outputs = (Port("x_measured", size=1, unit="m", doc="measured x coordinate"),)
     params = noise_params(1, "m", std=0.01, what="x")
     sample_time = BASE
 

@@ -17,10 +17,11 @@ def noise_params(n: int, unit: str, std: float | list[float] = 0.0,
     """The ``noise_std`` and ``bias`` parameters of an n-element measurement."""
     std = list(std) if isinstance(std, (list, tuple)) else [float(std)] * n
     return (
-        Param("noise_std", "vector", std, unit,
-              f"standard deviation of the white Gaussian noise added to {what}",
+        Param("noise_std", kind="vector", default=std, unit=unit,
+              doc=f"standard deviation of the white Gaussian noise added to {what}",
               low=0.0, size=n),
-        Param("bias", "vector", [0.0] * n, unit, f"constant offset added to {what}", size=n),
+        Param("bias", kind="vector", default=[0.0] * n, unit=unit,
+              doc=f"constant offset added to {what}", size=n),
     )
 
 

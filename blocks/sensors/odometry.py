@@ -30,18 +30,21 @@ class Odometry(Block):
     """
 
     type_name = "odometry"
-    inputs = (Port("wheel_speed", 2, "rad/s", "measured wheel speeds",
+    inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="measured wheel speeds",
                    elements=("right", "left")),)
     outputs = (
-        Port("pose", 3, None, "dead-reckoned x, y, phi", elements=_POSE),
-        Port("body_velocity", 2, None, "V, phi_dot", elements=("V", "phi_dot")),
+        Port("pose", size=3, doc="dead-reckoned x, y, phi", elements=_POSE),
+        Port("body_velocity", size=2, doc="V, phi_dot", elements=("V", "phi_dot")),
     )
     params = (
-        Param("r", "float", SIMULATION["r"], "m", "wheel radius assumed by the odometry"),
-        Param("b", "float", SIMULATION["b"], "m", "half the distance between the wheels"),
-        Param("d", "float", SIMULATION["d"], "m", "offset of the tracked point ahead of the axle"),
-        Param("pose0", "vector", [0.0, 0.0, 0.0], "", "initial pose [x m, y m, phi rad]",
-              size=3),
+        Param("r", kind="float", default=SIMULATION["r"], unit="m",
+              doc="wheel radius assumed by the odometry"),
+        Param("b", kind="float", default=SIMULATION["b"], unit="m",
+              doc="half the distance between the wheels"),
+        Param("d", kind="float", default=SIMULATION["d"], unit="m",
+              doc="offset of the tracked point ahead of the axle"),
+        Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],
+              doc="initial pose [x m, y m, phi rad]", size=3),
     )
     sample_time = BASE
 

@@ -30,14 +30,15 @@ class PoseMeasurement(Block):
 
     type_name = "pose_measurement"
     inputs = (
-        Port("lrf_x", 1, "m", "x measured by the laser range finder"),
-        Port("odometry_pose", 3, None, "dead-reckoned pose", elements=_POSE),
-        Port("camera_pose", 3, None, "camera-measured pose", optional=True, elements=_POSE),
+        Port("lrf_x", size=1, unit="m", doc="x measured by the laser range finder"),
+        Port("odometry_pose", size=3, doc="dead-reckoned pose", elements=_POSE),
+        Port("camera_pose", size=3, doc="camera-measured pose", optional=True,
+             elements=_POSE),
     )
-    outputs = (Port("z", 3, None, "KF measurement x, y, phi", elements=_POSE),)
+    outputs = (Port("z", size=3, doc="KF measurement x, y, phi", elements=_POSE),)
     params = (
-        Param("heading_weights", "vector", [0.5, 0.5], "",
-              "weights of the [odometry, camera] headings in the fused phi", low=0.0, size=2),
+        Param("heading_weights", kind="vector", default=[0.5, 0.5],
+              doc="weights of the [odometry, camera] headings in the fused phi", low=0.0, size=2),
     )
     sample_time = BASE
 

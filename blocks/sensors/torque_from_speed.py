@@ -30,12 +30,14 @@ class TorqueFromSpeed(Block):
     """
 
     type_name = "torque_from_speed"
-    inputs = (Port("speed", 2, "rad/s", "measured wheel speeds", elements=_WHEELS),)
-    outputs = (Port("torque", 2, "N m", "estimated applied torques", elements=_WHEELS),)
+    inputs = (Port("speed", size=2, unit="rad/s", doc="measured wheel speeds", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="estimated applied torques",
+                    elements=_WHEELS),)
     params = (
-        Param("kn", "float", MOTOR["kn"], "N m/(r/min)", "speed-torque constant K_n"),
-        Param("mu", "float", MOTOR["gear_ratio"], "",
-              "gearbox ratio mu (motor speed / wheel speed, the paper's 1:30)"),
+        Param("kn", kind="float", default=MOTOR["kn"], unit="N m/(r/min)",
+              doc="speed-torque constant K_n"),
+        Param("mu", kind="float", default=MOTOR["gear_ratio"],
+              doc="gearbox ratio mu (motor speed / wheel speed, the paper's 1:30)"),
     ) + noise_params(2, "N m", what="the torque")
     sample_time = BASE
 

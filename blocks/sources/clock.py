@@ -15,7 +15,7 @@ class Clock(Block):
     """
 
     type_name = "clock"
-    outputs = (Port("y", 1, "s", "the current simulation time"),)
+    outputs = (Port("y", size=1, unit="s", doc="the current simulation time"),)
     sample_time = CONTINUOUS
 
     def initialize(self, ctx) -> None:

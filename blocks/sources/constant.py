@@ -20,8 +20,9 @@ class Constant(Block):
     """
 
     type_name = "constant"
-    outputs = (Port("y", "value", None, "the constant value"),)
-    params = (Param("value", "any", 1.0, "", "the value: a number or a list of numbers"),)
+    outputs = (Port("y", size="value", doc="the constant value"),)
+    params = (Param("value", kind="any", default=1.0,
+                    doc="the value: a number or a list of numbers"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:

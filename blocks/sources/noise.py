@@ -17,10 +17,11 @@ class WhiteNoise(Block):
     """
 
     type_name = "white_noise"
-    outputs = (Port("y", "std", None, "the noise samples"),)
+    outputs = (Port("y", size="std", doc="the noise samples"),)
     params = (
-        Param("std", "vector", [1.0], doc="standard deviation per element", low=0.0),
-        Param("mean", "vector", [0.0], doc="mean per element (one value: used for all)"),
+        Param("std", kind="vector", default=[1.0], doc="standard deviation per element", low=0.0),
+        Param("mean", kind="vector", default=[0.0],
+              doc="mean per element (one value: used for all)"),
     )
     sample_time = BASE
 

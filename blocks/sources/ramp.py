@@ -20,11 +20,14 @@ class Ramp(Block):
     """
 
     type_name = "ramp"
-    outputs = (Port("y", "slope", None, "the ramp signal"),)
+    outputs = (Port("y", size="slope", doc="the ramp signal"),)
     params = (
-        Param("slope", "any", 1.0, "", "rate of change per second: a number or a list"),
-        Param("start_time", "float", 0.0, "s", "time the ramp starts rising"),
-        Param("initial", "any", 0.0, "", "value up to start_time: a number or a list"),
+        Param("slope", kind="any", default=1.0,
+              doc="rate of change per second: a number or a list"),
+        Param("start_time", kind="float", default=0.0, unit="s",
+              doc="time the ramp starts rising"),
+        Param("initial", kind="any", default=0.0,
+              doc="value up to start_time: a number or a list"),
     )
     sample_time = CONTINUOUS
 

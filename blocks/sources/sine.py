@@ -26,12 +26,15 @@ class Sine(Block):
     """
 
     type_name = "sine"
-    outputs = (Port("y", "amplitude", None, "the sine waves"),)
+    outputs = (Port("y", size="amplitude", doc="the sine waves"),)
     params = (
-        Param("amplitude", "any", 1.0, "", "peak value: a number or a list"),
-        Param("frequency", "any", 1.0, "rad/s", "angular frequency: a number or a list"),
-        Param("phase", "any", 0.0, "rad", "phase at t = 0: a number or a list"),
-        Param("bias", "any", 0.0, "", "offset added to the wave: a number or a list"),
+        Param("amplitude", kind="any", default=1.0, doc="peak value: a number or a list"),
+        Param("frequency", kind="any", default=1.0, unit="rad/s",
+              doc="angular frequency: a number or a list"),
+        Param("phase", kind="any", default=0.0, unit="rad",
+              doc="phase at t = 0: a number or a list"),
+        Param("bias", kind="any", default=0.0,
+              doc="offset added to the wave: a number or a list"),
     )
     sample_time = CONTINUOUS
 

@@ -20,11 +20,13 @@ class Step(Block):
     """
 
     type_name = "step"
-    outputs = (Port("y", "after", None, "the step signal"),)
+    outputs = (Port("y", size="after", doc="the step signal"),)
     params = (
-        Param("time", "float", 1.0, "s", "time of the step"),
-        Param("before", "any", 0.0, "", "value before the step: a number or a list"),
-        Param("after", "any", 1.0, "", "value from the step on: a number or a list"),
+        Param("time", kind="float", default=1.0, unit="s", doc="time of the step"),
+        Param("before", kind="any", default=0.0,
+              doc="value before the step: a number or a list"),
+        Param("after", kind="any", default=1.0,
+              doc="value from the step on: a number or a list"),
     )
     sample_time = CONTINUOUS
 

@@ -35,25 +35,26 @@ class Trajectory(Block):
     type_name = "trajectory"
     inputs = ()
     outputs = (
-        Port("pose", 3, None, "reference pose", elements=_POSE),
-        Port("velocity", 3, None, "reference velocity", elements=_POSE),
-        Port("accel", 3, None, "reference acceleration", elements=_POSE),
+        Port("pose", size=3, doc="reference pose", elements=_POSE),
+        Port("velocity", size=3, doc="reference velocity", elements=_POSE),
+        Port("accel", size=3, doc="reference acceleration", elements=_POSE),
     )
     params = (
-        Param("path", "choice", "figure4b", "", "kind of path",
+        Param("path", kind="choice", default="figure4b", doc="kind of path",
               choices=("waypoints", "circle", "figure4b")),
-        Param("waypoints", "matrix", [], "m", "[[x, y], ...] for path waypoints (>= 2)"),
-        Param("speed", "float", 0.5, "m/s", "path speed V", low=0.0),
-        Param("ramp_time", "float", 1.0, "s", "duration of the smooth start/stop (0 = none)",
-              low=0.0),
-        Param("spacing", "float", 0.02, "m", "knot spacing of the arc-length spline",
-              low=1e-4),
-        Param("center", "vector", [0.0, 0.0], "m", "circle centre", size=2),
-        Param("radius", "float", 2.0, "m", "circle radius"),
-        Param("direction", "choice", "ccw", "", "circle direction",
+        Param("waypoints", kind="matrix", default=[], unit="m",
+              doc="[[x, y], ...] for path waypoints (>= 2)"),
+        Param("speed", kind="float", default=0.5, unit="m/s", doc="path speed V", low=0.0),
+        Param("ramp_time", kind="float", default=1.0, unit="s",
+              doc="duration of the smooth start/stop (0 = none)", low=0.0),
+        Param("spacing", kind="float", default=0.02, unit="m",
+              doc="knot spacing of the arc-length spline", low=1e-4),
+        Param("center", kind="vector", default=[0.0, 0.0], unit="m", doc="circle centre", size=2),
+        Param("radius", kind="float", default=2.0, unit="m", doc="circle radius"),
+        Param("direction", kind="choice", default="ccw", doc="circle direction",
               choices=("ccw", "cw")),
-        Param("start_angle", "float", -math.pi / 2, "rad",
-              "polar angle of the circle's start point about the centre"),
+        Param("start_angle", kind="float", default=-math.pi / 2, unit="rad",
+              doc="polar angle of the circle's start point about the centre"),
     )
     sample_time = CONTINUOUS
 

@@ -5,7 +5,7 @@ import math
 from ctypes import byref, c_bool, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 
-from ..block import _RESERVED, BASE, CONTINUOUS, REQUIRED, Block, Param
+from ..block import BASE, CONTINUOUS, RESERVED_NAMES, REQUIRED, Block, Param
 from ..errors import BlockError, DiagramError, ParameterError, Problem
 from . import unpack
 from .api import FmiCallError, FmiInstance
@@ -55,20 +55,20 @@ class FmuBlock(ModelExchangeEvents, Block):
     type_name = "fmu"
     sample_time = BASE
     params = (
-        Param("path", "str", REQUIRED,
+        Param("path", kind="str", default=REQUIRED,
               doc="a .fmu file, or an FMU source folder (built into <folder>/build/ if stale)"),
-        Param("kind", "choice", "auto", choices=("auto", "cs", "me"),
+        Param("kind", kind="choice", default="auto", choices=("auto", "cs", "me"),
               doc="cs = co-simulation, me = model exchange; auto = cs if the FMU has it"),
-        Param("fmi_version", "any", "auto", doc="auto | 2 | 3: FMI version to use (or expect)"),
-        Param("start", "any", {}, doc="start values by FMU variable name, e.g. {kt: 0.3, mode: 1}"),
-        Param("ports", "any", {}, doc="block port -> FMU variable/vector name(s), e.g. {tau: motorR.tau}"),
-        Param("feedthrough", "any", {}, doc="override dependencies per input port, e.g. {command: false}"),
-        Param("elements", "any", {}, doc="element names of vector ports, e.g. {tau: [right, left]}"),
-        Param("optional", "any", [], doc="inputs that may stay unconnected (keep their start value); true = all"),
-        Param("instance_name", "str", "", doc="FMI instance name (default: the block name)"),
-        Param("period", "float", 0.0, unit="s", low=0.0,
+        Param("fmi_version", kind="any", default="auto", doc="auto | 2 | 3: FMI version to use (or expect)"),
+        Param("start", kind="any", default={}, doc="start values by FMU variable name, e.g. {kt: 0.3, mode: 1}"),
+        Param("ports", kind="any", default={}, doc="block port -> FMU variable/vector name(s), e.g. {tau: motorR.tau}"),
+        Param("feedthrough", kind="any", default={}, doc="override dependencies per input port, e.g. {command: false}"),
+        Param("elements", kind="any", default={}, doc="element names of vector ports, e.g. {tau: [right, left]}"),
+        Param("optional", kind="any", default=[], doc="inputs that may stay unconnected (keep their start value); true = all"),
+        Param("instance_name", kind="str", default="", doc="FMI instance name (default: the block name)"),
+        Param("period", kind="float", default=0.0, unit="s", low=0.0,
               doc="co-simulation communication step (0 = the base step)"),
-        Param("debug_logging", "bool", False, doc="turn on the FMU's debug logging (all messages logged)"),
+        Param("debug_logging", kind="bool", default=False, doc="turn on the FMU's debug logging (all messages logged)"),
     )
 
     # ---- before the run ---------------------------------------------------------------
@@ -109,7 +109,7 @@ class FmuBlock(ModelExchangeEvents, Block):
         return path
 
     def _is_reserved(self, name: str) -> bool:
-        return (name in _RESERVED or name.startswith("_") or hasattr(FmuBlock, name)
+        return (name in RESERVED_NAMES or name.startswith("_") or hasattr(FmuBlock, name)
                 or name in _PARAM_NAMES or name in ("name", "x", "ctx"))
 
     def port_specs(self):

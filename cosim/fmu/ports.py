@@ -86,7 +86,7 @@ class PortMap:
         names = ", ".join(g.fmu_name + (f"[1..{len(g.variables)}]" if len(g.variables) > 1 else "")
                           for g in self.groups)
         doc = f"FMU {self.causality} {names}" + (f": {desc}" if desc else "")
-        return Port(self.name, self.size, self.unit, doc, feedthrough=self.feedthrough,
+        return Port(self.name, size=self.size, unit=self.unit, doc=doc, feedthrough=self.feedthrough,
                     optional=self.optional, default=self.default, elements=self.elements,
                     depends=self.depends if self.causality == "output" else None)
 
