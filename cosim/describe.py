@@ -1,10 +1,13 @@
 """``cosim blocks [TYPE]``: the block types and their ports and parameters, from the
-classes' own declarations (so the text cannot drift from the code)."""
+classes' own declarations (so the text cannot drift from the code).
+
+The port tables come from the ``Port`` declarations only (name, size, unit, doc,
+feedthrough, elements); a block's docstring carries the summary and the equations."""
 from __future__ import annotations
 
 import inspect
 
-from .block import BASE, CONTINUOUS, INHERIT, REQUIRED, Block
+from .block import BASE, CONTINUOUS, INHERIT, REQUIRED, Block, Port
 from .errors import DiagramError, Problem
 from .registry import Registry, default_registry
 
@@ -34,6 +37,19 @@ def _unit(u) -> str:
     return "any" if u is None else (u or "-")
 
 
+def port_line(p: Port, is_input: bool) -> str:
+    """One line of a port table: name [size] (unit)  doc  [feedthrough, elements ...]."""
+    flags = []
+    if is_input:
+        flags.append("feedthrough" if p.feedthrough else "no feedthrough")
+        if p.optional:
+            flags.append(f"optional, default {p.default:g}")
+    if p.elements:
+        flags.append("elements " + " ".join(p.elements))
+    return (f"  {p.name:<16} [{_size(p.like and 'like ' + p.like or p.size)}] "
+            f"({_unit(p.unit)})  {p.doc}" + (f"  [{', '.join(flags)}]" if flags else ""))
+
+
 def describe(type_name: str, registry: Registry | None = None) -> str:
     reg = registry or default_registry()
     if type_name not in reg:
@@ -54,14 +70,7 @@ def describe(type_name: str, registry: Registry | None = None) -> str:
         if not ports:
             out.append("  (none declared" + (", depend on parameters)" if
                                              cls.port_specs is not Block.port_specs else ")"))
-        for p in ports:
-            flags = []
-            if title == "inputs":
-                flags.append("feedthrough" if p.feedthrough else "no feedthrough")
-                if p.optional:
-                    flags.append(f"optional, default {p.default:g}")
-            out.append(f"  {p.name:<16} [{_size(p.like and 'like ' + p.like or p.size)}] "
-                       f"({_unit(p.unit)})  {p.doc}" + (f"  [{', '.join(flags)}]" if flags else ""))
+        out += [port_line(p, title == "inputs") for p in ports]
     out.append("parameters:")
     if not cls.params:
         out.append("  (none)")

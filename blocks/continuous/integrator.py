@@ -11,11 +11,6 @@ class Integrator(Block):
 
     dx/dt = u, y = x, x(0) = initial. One state per input element; the output depends on
     the state only, so the input is not feedthrough (an integrator breaks algebraic loops).
-
-    Inputs:
-        u [*] (any): signal to integrate
-    Outputs:
-        y [*] (any): the integral of u plus initial
     """
 
     type_name = "integrator"

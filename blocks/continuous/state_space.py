@@ -11,16 +11,11 @@ class StateSpace(LinearSystem, Block):
 
     x(0) = x0; the engine's solver integrates x. The input is feedthrough only if D has a
     non-zero entry.
-
-    Inputs:
-        u [*] (any): input vector (one element per column of B)
-    Outputs:
-        y [*] (any): output vector (one element per row of C)
     """
 
     type_name = "state_space"
-    inputs = (Port("u", size=INHERIT, doc="input vector"),)
-    outputs = (Port("y", size=INHERIT, doc="output vector"),)
+    inputs = (Port("u", size=INHERIT, doc="input vector (one element per column of B)"),)
+    outputs = (Port("y", size=INHERIT, doc="output vector (one element per row of C)"),)
     params = (
         Param("A", kind="matrix", doc="state matrix, n x n (list of rows)"),
         Param("B", kind="matrix", doc="input matrix, n x m"),

@@ -14,11 +14,6 @@ class TransferFn(StateSpace):
     powers of s (num [1], den [1, 1] is 1 / (s + 1)); proper only (q <= n). Realised as
     controllable canonical state space (scipy.signal.tf2ss) with n engine-integrated
     states; the input is feedthrough only if the function is biproper (q = n).
-
-    Inputs:
-        u [1] (any): input signal
-    Outputs:
-        y [1] (any): filtered signal
     """
 
     type_name = "transfer_fn"

@@ -30,30 +30,24 @@ class Afc(Block):
     sample's estimate, optionally low-pass filtered (filter_time_constant T > 0:
     est += (1 - exp(-h/T)) (raw - est)). The estimate starts at 0.
     current_cmd = torque/kt is the current command for a DC motor in current mode.
-
-    Inputs:
-        torque_cmd [2] (N m): torque command of the outer loop (e.g. RAC)
-        torque_meas [2] (N m): measured applied torque (e.g. motor tau)
-        wheel_accel [2] (rad/s^2): measured wheel accelerations
-        inertia [2] (kg m^2): IN diagonal, used when inertia_source = input
-    Outputs:
-        torque [2] (N m): torque_cmd + disturbance_est
-        current_cmd [2] (A): torque / kt
-        disturbance_est [2] (N m): estimated disturbance torque tau_d* (sign: to add)
     """
 
     type_name = "afc"
     inputs = (
-        Port("torque_cmd", size=2, unit="N m", doc="outer-loop torque command", elements=_WHEELS),
-        Port("torque_meas", size=2, unit="N m", doc="measured applied torque", elements=_WHEELS),
+        Port("torque_cmd", size=2, unit="N m", doc="torque command of the outer loop (e.g. RAC)",
+             elements=_WHEELS),
+        Port("torque_meas", size=2, unit="N m", doc="measured applied torque (e.g. motor tau)",
+             elements=_WHEELS),
         Port("wheel_accel", size=2, unit="rad/s^2", doc="measured wheel accelerations",
              elements=_WHEELS),
-        Port("inertia", size=2, unit="kg m^2", doc="IN diagonal", optional=True, elements=_WHEELS),
+        Port("inertia", size=2, unit="kg m^2", doc="IN diagonal, used when inertia_source = input",
+             optional=True, elements=_WHEELS),
     )
     outputs = (
-        Port("torque", size=2, unit="N m", doc="compensated torque", elements=_WHEELS),
-        Port("current_cmd", size=2, unit="A", doc="motor current command", elements=_WHEELS),
-        Port("disturbance_est", size=2, unit="N m", doc="estimated disturbance", elements=_WHEELS),
+        Port("torque", size=2, unit="N m", doc="torque_cmd + disturbance_est", elements=_WHEELS),
+        Port("current_cmd", size=2, unit="A", doc="torque / kt", elements=_WHEELS),
+        Port("disturbance_est", size=2, unit="N m",
+             doc="estimated disturbance torque tau_d* (sign: to add)", elements=_WHEELS),
     )
     params = (
         Param("form", kind="choice", default="ideal",

@@ -101,16 +101,12 @@ class FuzzyInertia(Block):
     (param wrap) and saturated at the outer peaks, so headings beyond the table give the
     outer sets' values. Per call, a table of the same inference (lut_points nodes between
     the outer peaks) is interpolated linearly; lut_points = 0 runs the inference directly.
-
-    Inputs:
-        phi [1] (rad): heading of the robot
-    Outputs:
-        inertia [2] (kg m^2): estimated inertias [IN_R, IN_L] (diagonal of IN, eq 14)
     """
 
     type_name = "fuzzy_inertia"
     inputs = (Port("phi", size=1, unit="rad", doc="heading of the robot"),)
-    outputs = (Port("inertia", size=2, unit="kg m^2", doc="estimated inertias [IN_R, IN_L]",
+    outputs = (Port("inertia", size=2, unit="kg m^2",
+                    doc="estimated inertias [IN_R, IN_L] (diagonal of IN, eq 14)",
                     elements=("IN_R", "IN_L")),)
     params = (
         Param("phi_bounds", kind="vector", default=list(PHI_BOUNDS_DEG), unit="deg",

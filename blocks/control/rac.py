@@ -31,34 +31,26 @@ class Rac(Block):
     diagonal from inertia_source (model: diag of the reduced inertia M_red; constant: param
     inertia_value; input: the inertia port, e.g. the fuzzy IN). torque_map computed_torque:
     torque = M_red theta_ddot + c(eta) (exact model inverse).
-
-    Inputs:
-        pose_ref [3] (any): reference x [m], y [m], phi [rad]
-        vel_ref [3] (any): reference velocity [m/s, m/s, rad/s]
-        acc_ref [3] (any): reference acceleration [m/s^2, m/s^2, rad/s^2]
-        pose [3] (any): measured or estimated pose
-        velocity [3] (any): measured or estimated velocity
-        inertia [2] (kg m^2): IN diagonal [right, left], used when inertia_source = input
-    Outputs:
-        wheel_accel_cmd [2] (rad/s^2): commanded wheel accelerations [right, left]
-        torque [2] (N m): torque command [right, left]
-        error [3] (any): pose_ref - pose: e_x [m], e_y [m], e_phi [rad]
     """
 
     type_name = "rac"
     inputs = (
-        Port("pose_ref", size=3, doc="reference pose", elements=_POSE),
-        Port("vel_ref", size=3, doc="reference velocity", elements=_POSE),
-        Port("acc_ref", size=3, doc="reference acceleration", elements=_POSE),
-        Port("pose", size=3, doc="pose", elements=_POSE),
-        Port("velocity", size=3, doc="velocity", elements=_POSE),
-        Port("inertia", size=2, unit="kg m^2", doc="IN diagonal", optional=True, elements=_WHEELS),
+        Port("pose_ref", size=3, doc="reference x [m], y [m], phi [rad]", elements=_POSE),
+        Port("vel_ref", size=3, doc="reference velocity [m/s, m/s, rad/s]", elements=_POSE),
+        Port("acc_ref", size=3, doc="reference acceleration [m/s^2, m/s^2, rad/s^2]",
+             elements=_POSE),
+        Port("pose", size=3, doc="measured or estimated pose", elements=_POSE),
+        Port("velocity", size=3, doc="measured or estimated velocity", elements=_POSE),
+        Port("inertia", size=2, unit="kg m^2",
+             doc="IN diagonal [right, left], used when inertia_source = input", optional=True,
+             elements=_WHEELS),
     )
     outputs = (
-        Port("wheel_accel_cmd", size=2, unit="rad/s^2", doc="wheel acceleration command",
-             elements=_WHEELS),
-        Port("torque", size=2, unit="N m", doc="torque command", elements=_WHEELS),
-        Port("error", size=3, doc="tracking error", elements=("e_x", "e_y", "e_phi")),
+        Port("wheel_accel_cmd", size=2, unit="rad/s^2",
+             doc="commanded wheel accelerations [right, left]", elements=_WHEELS),
+        Port("torque", size=2, unit="N m", doc="torque command [right, left]", elements=_WHEELS),
+        Port("error", size=3, doc="pose_ref - pose: e_x [m], e_y [m], e_phi [rad]",
+             elements=("e_x", "e_y", "e_phi")),
     )
     params = (
         Param("kp", kind="vector", default=[2.0, 2.0, 2.0], unit="1/s^2",

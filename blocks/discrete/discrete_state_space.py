@@ -11,16 +11,11 @@ class DiscreteStateSpace(LinearSystem, Block):
     """A discrete-time linear system x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k].
 
     x[0] = x0. The input is feedthrough only if D has a non-zero entry.
-
-    Inputs:
-        u [*] (any): input vector (one element per column of B)
-    Outputs:
-        y [*] (any): output vector (one element per row of C)
     """
 
     type_name = "discrete_state_space"
-    inputs = (Port("u", size=INHERIT, doc="input vector"),)
-    outputs = (Port("y", size=INHERIT, doc="output vector"),)
+    inputs = (Port("u", size=INHERIT, doc="input vector (one element per column of B)"),)
+    outputs = (Port("y", size=INHERIT, doc="output vector (one element per row of C)"),)
     params = (
         Param("A", kind="matrix", doc="state matrix, n x n (list of rows)"),
         Param("B", kind="matrix", doc="input matrix, n x m"),

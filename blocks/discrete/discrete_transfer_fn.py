@@ -15,11 +15,6 @@ class DiscreteTransferFn(DiscreteStateSpace):
     powers of z (num [1], den [1, -0.5] is 1 / (z - 0.5)); proper only (q <= n). Realised
     as controllable canonical state space (scipy.signal.tf2ss); the input is feedthrough
     only if the function is biproper (q = n).
-
-    Inputs:
-        u [1] (any): input signal
-    Outputs:
-        y [1] (any): filtered signal
     """
 
     type_name = "discrete_transfer_fn"

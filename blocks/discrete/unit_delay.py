@@ -11,17 +11,12 @@ class UnitDelay(Block):
 
     y[k] = x[k], x[k+1] = u[k], x[0] = initial. The output does not depend on the input
     at the same step, so the input is not feedthrough.
-
-    Inputs:
-        u [*] (any): signal to delay
-    Outputs:
-        y [*] (any): the input of the previous sample (initial at the first one)
     """
 
     type_name = "unit_delay"
     inputs = (Port("u", size=INHERIT, doc="signal to delay", feedthrough=False),)
-    outputs = (Port("y", size=INHERIT, doc="the input of the previous sample",
-                    like="u"),)
+    outputs = (Port("y", size=INHERIT,
+                    doc="the input of the previous sample (initial at the first one)", like="u"),)
     params = (Param("initial", kind="any", default=0.0,
                     doc="output at the first sample: a number (every element) or a list"),)
     sample_time = BASE

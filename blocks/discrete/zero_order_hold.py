@@ -10,11 +10,6 @@ class ZeroOrderHold(Block):
     y(t) = u(t_k) for t_k <= t < t_k + period (the engine holds a discrete block's outputs
     between its hits; give the diagram block a sample time to sample slower than the base
     step).
-
-    Inputs:
-        u [*] (any): signal to sample
-    Outputs:
-        y [*] (any): the sampled and held signal
     """
 
     type_name = "zero_order_hold"

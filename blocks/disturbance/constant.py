@@ -7,14 +7,11 @@ _WHEELS = ("right", "left")
 
 
 class ConstantTorque(Block):
-    """Constant wheel disturbance: torque = value (the paper's first case: 0.1 N m each).
-
-    Outputs:
-        torque [2] (N m): disturbance torques [right, left]
-    """
+    """Constant wheel disturbance: torque = value (the paper's first case: 0.1 N m each)."""
 
     type_name = "constant_torque"
-    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
+                    elements=_WHEELS),)
     params = (
         Param("value", kind="vector", default=[0.1, 0.1], unit="N m",
               doc="torque per wheel [right, left]", size=2),

@@ -13,13 +13,11 @@ class HarmonicTorque(Block):
 
     Defaults give the paper's second case [10000 sin(t), 10000 cos(t)] N m (Figure 7);
     phase [pi/2, pi/2] gives the Figure 8 case [10000 cos(t), 10000 sin(t + pi/2)].
-
-    Outputs:
-        torque [2] (N m): disturbance torques [right, left]
     """
 
     type_name = "harmonic_torque"
-    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
+                    elements=_WHEELS),)
     params = (
         Param("amplitude", kind="vector", default=[10000.0, 10000.0], unit="N m",
               doc="amplitude per wheel", size=2),

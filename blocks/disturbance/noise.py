@@ -14,13 +14,11 @@ class TorqueNoise(Block):
 
     Discrete (every base step); samples come from the block's seeded ctx.rng only, so a
     run is reproducible from the diagram seed.
-
-    Outputs:
-        torque [2] (N m): disturbance torques [right, left]
     """
 
     type_name = "torque_noise"
-    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
+                    elements=_WHEELS),)
     params = (
         Param("std", kind="vector", default=[0.1, 0.1], unit="N m",
               doc="standard deviation per wheel", size=2),

@@ -12,14 +12,11 @@ _EPS = 1e-9
 
 
 class TorqueSteps(Block):
-    """Torque steps: torque = initial for t < times[0], then values[k] for t >= times[k].
-
-    Outputs:
-        torque [2] (N m): disturbance torques [right, left]
-    """
+    """Torque steps: torque = initial for t < times[0], then values[k] for t >= times[k]."""
 
     type_name = "torque_steps"
-    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
+                    elements=_WHEELS),)
     params = (
         Param("times", kind="vector", default=[1.0], unit="s", doc="step times, increasing"),
         Param("values", kind="matrix", default=[[0.1, 0.1]], unit="N m",

@@ -31,24 +31,18 @@ class KalmanPose(Block):
     z(t); output shows that estimate of the pose at t from t + T on (one sample late).
     The heading innovation is wrapped to (-pi, pi] (param wrap_innovation). A non-finite
     estimate or a variance above max_variance raises BlockError.
-
-    Inputs:
-        u [2] (any): V [m/s], phi_dot [rad/s] (odometry.body_velocity)
-        z [3] (any): measured x [m], y [m], phi [rad] (pose_measurement.z)
-    Outputs:
-        pose [3] (any): estimated x [m], y [m], phi [rad]
-        variance [3] (any): diagonal of the scaled covariance P~ [m^2, m^2, rad^2]
     """
 
     type_name = "kalman_pose"
     inputs = (
-        Port("u", size=2, doc="V, phi_dot", feedthrough=False,
-             elements=("V", "phi_dot")),
-        Port("z", size=3, doc="measured x, y, phi", feedthrough=False, elements=_POSE),
+        Port("u", size=2, doc="V [m/s], phi_dot [rad/s] (odometry.body_velocity)",
+             feedthrough=False, elements=("V", "phi_dot")),
+        Port("z", size=3, doc="measured x [m], y [m], phi [rad] (pose_measurement.z)",
+             feedthrough=False, elements=_POSE),
     )
     outputs = (
-        Port("pose", size=3, doc="estimated x, y, phi", elements=_POSE),
-        Port("variance", size=3, doc="diagonal of the scaled covariance",
+        Port("pose", size=3, doc="estimated x [m], y [m], phi [rad]", elements=_POSE),
+        Port("variance", size=3, doc="diagonal of the scaled covariance P~ [m^2, m^2, rad^2]",
              elements=_POSE),
     )
     params = (

@@ -16,16 +16,11 @@ class Gain(Block):
     """Multiply a signal by a scalar, a vector (elementwise) or a matrix.
 
     y = k u (scalar k), y_i = k_i u_i (vector k), y = K u (matrix K, given as rows).
-
-    Inputs:
-        u [*] (any): signal to scale
-    Outputs:
-        y [*] (any): k times u (size of u, or rows of K)
     """
 
     type_name = "gain"
     inputs = (Port("u", size=INHERIT, doc="signal to scale"),)
-    outputs = (Port("y", size=INHERIT, doc="k times u"),)
+    outputs = (Port("y", size=INHERIT, doc="k times u (size of u, or rows of K)"),)
     params = (Param("k", kind="any", default=1.0,
                     doc="a number, a list (elementwise) or a list of rows (matrix K in y = K u)"),)
     sample_time = CONTINUOUS

@@ -15,11 +15,6 @@ class Lookup1D(Block):
     y = values[j] + (u - breakpoints[j]) * (values[j+1] - values[j])
         / (breakpoints[j+1] - breakpoints[j]),  breakpoints[j] <= u < breakpoints[j+1];
     outside the table: the end values (clip) or the end segments extended (linear).
-
-    Inputs:
-        u [*] (any): where to look up
-    Outputs:
-        y [*] (any): the interpolated values
     """
 
     type_name = "lookup1d"

@@ -14,12 +14,6 @@ class Product(Block):
     y = u1^e_1 * u2^e_2 * ... * un^e_n, with e_i = +1 for '*' and -1 for '/' from the i-th
     character of ops ("*/" gives y = u1 / u2, "/" gives 1 / u1). One input per character;
     shown for the default "**".
-
-    Inputs:
-        u1 [*] (any): first factor
-        u2 [*] (any): second factor
-    Outputs:
-        y [*] (any): the elementwise product
     """
 
     type_name = "product"

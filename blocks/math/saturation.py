@@ -12,11 +12,6 @@ class Saturation(Block):
     """Clamp each element of a signal to [lower, upper].
 
     y_i = min(max(u_i, lower_i), upper_i); limits are numbers (for every element) or lists.
-
-    Inputs:
-        u [*] (any): signal to limit
-    Outputs:
-        y [*] (any): the limited signal
     """
 
     type_name = "saturation"

@@ -13,12 +13,6 @@ class Sum(Block):
 
     y = s_1 u1 + s_2 u2 + ... + s_n un, with s_i = +1 or -1 from the i-th character of
     signs ("+-" gives y = u1 - u2). One input u1..un per sign; shown for the default "++".
-
-    Inputs:
-        u1 [*] (any): first term
-        u2 [*] (any): second term
-    Outputs:
-        y [*] (any): the signed sum
     """
 
     type_name = "sum"

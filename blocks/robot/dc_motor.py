@@ -22,25 +22,21 @@ class DcMotor(Block):
     the wheel speed, gear_ratio * omega the motor-shaft speed. kn (eq 28, tau = K_n mu n,
     n in r/min) documents the datasheet's speed-torque line; it does not enter the model.
     Motor contract (same names in the FMU): inputs command, omega; outputs tau, current.
-
-    Inputs:
-        command [2] (any): current command [A] (mode current) or voltage [V] (mode voltage)
-        omega [2] (rad/s): wheel speeds, for the back EMF (read in derivatives only)
-    Outputs:
-        tau [2] (N m): torques at the wheel axes [right, left]
-        current [2] (A): armature currents [right, left]
     """
 
     type_name = "dc_motor"
     inputs = (
-        Port("command", size=2, doc="current [A] or voltage [V] command",
+        Port("command", size=2,
+             doc="current command [A] (mode current) or voltage [V] (mode voltage)",
              elements=_WHEELS),
-        Port("omega", size=2, unit="rad/s", doc="wheel speeds", feedthrough=False, optional=True,
-             elements=_WHEELS),
+        Port("omega", size=2, unit="rad/s",
+             doc="wheel speeds, for the back EMF (read in derivatives only)", feedthrough=False,
+             optional=True, elements=_WHEELS),
     )
     outputs = (
-        Port("tau", size=2, unit="N m", doc="wheel torques", elements=_WHEELS),
-        Port("current", size=2, unit="A", doc="armature currents", elements=_WHEELS),
+        Port("tau", size=2, unit="N m", doc="torques at the wheel axes [right, left]",
+             elements=_WHEELS),
+        Port("current", size=2, unit="A", doc="armature currents [right, left]", elements=_WHEELS),
     )
     params = (
         Param("mode", kind="choice", default="current",

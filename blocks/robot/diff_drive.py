@@ -26,35 +26,28 @@ class DiffDrive(Block):
     wheel_accel is computed in output(t) from the torques at t, so torque and disturbance
     are feedthrough (this closes the ideal AFC loop); accel_output=false removes wheel_accel
     and the feedthrough, so torque -> pose loops are not algebraic.
-
-    Inputs:
-        torque [2] (N m): wheel torques [right, left]
-        disturbance [2] (N m): disturbance torques at the wheels [right, left]
-    Outputs:
-        pose [3] (any): x [m], y [m], phi [rad] of the mass centre
-        velocity [3] (any): x_dot [m/s], y_dot [m/s], phi_dot [rad/s]
-        body_velocity [2] (any): V [m/s], phi_dot [rad/s] (eq 3, 4)
-        wheel_angle [2] (rad): theta [right, left]
-        wheel_speed [2] (rad/s): theta_dot [right, left]
-        wheel_accel [2] (rad/s^2): theta_ddot [right, left] at t (feedthrough of the torques)
     """
 
     type_name = "diff_drive"
     inputs = (
-        Port("torque", size=2, unit="N m", doc="wheel torques", elements=_WHEELS),
-        Port("disturbance", size=2, unit="N m", doc="disturbance torques", optional=True,
+        Port("torque", size=2, unit="N m", doc="wheel torques [right, left]", elements=_WHEELS),
+        Port("disturbance", size=2, unit="N m",
+             doc="disturbance torques at the wheels [right, left]", optional=True,
              elements=_WHEELS),
     )
     outputs = (
-        Port("pose", size=3, doc="x, y, phi", elements=_POSE, depends=()),
-        Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=_POSE,
+        Port("pose", size=3, doc="x [m], y [m], phi [rad] of the mass centre", elements=_POSE,
              depends=()),
-        Port("body_velocity", size=2, doc="V, phi_dot", elements=("V", "phi_dot"),
+        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=_POSE,
              depends=()),
-        Port("wheel_angle", size=2, unit="rad", doc="wheel angles", elements=_WHEELS, depends=()),
-        Port("wheel_speed", size=2, unit="rad/s", doc="wheel speeds", elements=_WHEELS,
+        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s] (eq 3, 4)",
+             elements=("V", "phi_dot"), depends=()),
+        Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=_WHEELS,
              depends=()),
-        Port("wheel_accel", size=2, unit="rad/s^2", doc="wheel accelerations", elements=_WHEELS),
+        Port("wheel_speed", size=2, unit="rad/s", doc="theta_dot [right, left]", elements=_WHEELS,
+             depends=()),
+        Port("wheel_accel", size=2, unit="rad/s^2",
+             doc="theta_ddot [right, left] at t (feedthrough of the torques)", elements=_WHEELS),
     )
     params = ROBOT_PARAMS + (
         Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],

@@ -19,23 +19,16 @@ class DiffDriveKinematic(Block):
     [x_dot, y_dot, phi_dot] = J(phi) [wr, wl] (eq 5, 6) for the point (x, y) a distance d
     ahead of the axle. Eq 7 is the forward-Euler step of eq 6; here the engine's solver
     integrates it. States: x, y, phi, theta_r, theta_l.
-
-    Inputs:
-        wheel_speed [2] (rad/s): wheel speeds [right, left]
-    Outputs:
-        pose [3] (any): x [m], y [m], phi [rad]
-        velocity [3] (any): x_dot [m/s], y_dot [m/s], phi_dot [rad/s]
-        body_velocity [2] (any): V [m/s], phi_dot [rad/s]
-        wheel_angle [2] (rad): theta [right, left]
     """
 
     type_name = "diff_drive_kinematic"
-    inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="wheel speeds", elements=_WHEELS),)
+    inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="wheel speeds [right, left]",
+                   elements=_WHEELS),)
     outputs = (
-        Port("pose", size=3, doc="x, y, phi", elements=_POSE),
-        Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=_POSE),
-        Port("body_velocity", size=2, doc="V, phi_dot", elements=("V", "phi_dot")),
-        Port("wheel_angle", size=2, unit="rad", doc="wheel angles", elements=_WHEELS),
+        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=_POSE),
+        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=_POSE),
+        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]", elements=("V", "phi_dot")),
+        Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=_WHEELS),
     )
     params = (
         Param("r", kind="float", default=SIMULATION["r"], unit="m", doc="wheel radius"),

@@ -16,12 +16,6 @@ class WorldVelocity(Block):
     x_dot = V cos(phi) - d phi_dot sin(phi), y_dot = V sin(phi) + d phi_dot cos(phi),
     phi_dot = phi_dot: turns measured body velocities (e.g. odometry's [V, phi_dot]) and a
     heading (e.g. the Kalman filter's) into the velocity input of the RAC block.
-
-    Inputs:
-        body_velocity [2] (any): V [m/s], phi_dot [rad/s]
-        pose [3] (any): x, y, phi (only phi is used)
-    Outputs:
-        velocity [3] (any): x_dot, y_dot, phi_dot
     """
 
     type_name = "world_velocity"

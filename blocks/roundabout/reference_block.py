@@ -30,12 +30,6 @@ class RoundaboutReference(Trajectory):
     initialize publishes at t = 0 (publish: true): /map (foxglove.Grid), /map/obstacles,
     /map/directions, /plan/path, /plan/beams (foxglove.SceneUpdate), /plan/poses
     (foxglove.PosesInFrame), and logs the plan statistics.
-
-    Inputs:
-    Outputs:
-        pose [3] (any): x [m], y [m], phi [rad]
-        velocity [3] (any): x_dot [m/s], y_dot [m/s], phi_dot [rad/s]
-        accel [3] (any): x_ddot [m/s^2], y_ddot [m/s^2], phi_ddot [rad/s^2]
     """
 
     type_name = "roundabout_reference"

@@ -15,18 +15,12 @@ class Demux(Block):
 
     [y1, y2, ..., yn] = u, output yi having sizes[i-1] elements. One output per entry of
     sizes; shown for the default [1, 1].
-
-    Inputs:
-        u [2] (any): the vector to split (sum of sizes elements)
-    Outputs:
-        y1 [1] (any): first part (sizes[0] elements)
-        y2 [1] (any): second part (sizes[1] elements)
     """
 
     type_name = "demux"
-    inputs = (Port("u", size=2, doc="the vector to split"),)
-    outputs = (Port("y1", size=1,
-                    doc="first part"), Port("y2", size=1, doc="second part"))
+    inputs = (Port("u", size=2, doc="the vector to split (sum of sizes elements)"),)
+    outputs = (Port("y1", size=1, doc="first part (sizes[0] elements)"),
+               Port("y2", size=1, doc="second part (sizes[1] elements)"))
     params = (Param("sizes", kind="vector", default=[1, 1],
                     doc="size of each output, e.g. [3, 2]"),)
     sample_time = CONTINUOUS

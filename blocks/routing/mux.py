@@ -15,18 +15,12 @@ class Mux(Block):
 
     y = [u1, u2, ..., un], input ui having sizes[i-1] elements. One input per entry of
     sizes; shown for the default [1, 1].
-
-    Inputs:
-        u1 [1] (any): first part (sizes[0] elements)
-        u2 [1] (any): second part (sizes[1] elements)
-    Outputs:
-        y [2] (any): the concatenation (sum of sizes elements)
     """
 
     type_name = "mux"
-    inputs = (Port("u1", size=1,
-                   doc="first part"), Port("u2", size=1, doc="second part"))
-    outputs = (Port("y", size=2, doc="the concatenation"),)
+    inputs = (Port("u1", size=1, doc="first part (sizes[0] elements)"),
+              Port("u2", size=1, doc="second part (sizes[1] elements)"))
+    outputs = (Port("y", size=2, doc="the concatenation (sum of sizes elements)"),)
     params = (Param("sizes", kind="vector", default=[1, 1],
                     doc="size of each input, e.g. [3, 2]"),)
     sample_time = CONTINUOUS

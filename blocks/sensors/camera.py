@@ -16,16 +16,12 @@ class CameraPose(Block):
     White Gaussian noise of std noise_std [x m, y m, phi rad] is drawn from ctx.rng one
     sample ahead. wrap_heading reports phi in (-pi, pi] as an absolute heading sensor
     would; pose_measurement and kalman_pose handle a wrapped heading either way.
-
-    Inputs:
-        pose [3] (any): true pose x [m], y [m], phi [rad]
-    Outputs:
-        pose_measured [3] (any): measured x [m], y [m], phi [rad]
     """
 
     type_name = "camera_pose"
-    inputs = (Port("pose", size=3, doc="true pose x, y, phi", elements=_POSE),)
-    outputs = (Port("pose_measured", size=3, doc="measured x, y, phi", elements=_POSE),)
+    inputs = (Port("pose", size=3, doc="true pose x [m], y [m], phi [rad]", elements=_POSE),)
+    outputs = (Port("pose_measured", size=3, doc="measured x [m], y [m], phi [rad]",
+                    elements=_POSE),)
     params = noise_params(3, "", std=[0.02, 0.02, 0.01], what="x [m], y [m], phi [rad]") + (
         Param("wrap_heading", kind="bool", default=False,
               doc="report phi wrapped to (-pi, pi]"),

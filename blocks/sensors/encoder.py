@@ -23,21 +23,19 @@ class Encoder(Block):
     (theta_k - 2 theta_{k-1} + theta_{k-2}) / T^2: the acceleration at t - T, one sample
     late by construction (exact for a constant acceleration). Speed reads 0 until one
     earlier sample exists, accel until two do. Noise is drawn from ctx.rng one sample ahead.
-
-    Inputs:
-        wheel_angle [2] (rad): true wheel angles [right, left]
-    Outputs:
-        angle [2] (rad): measured (quantised) wheel angles
-        speed [2] (rad/s): wheel speeds from the pulse difference over one period (eq 29)
-        accel [2] (rad/s^2): wheel accelerations from the second difference (eq 30)
     """
 
     type_name = "encoder"
-    inputs = (Port("wheel_angle", size=2, unit="rad", doc="true wheel angles", elements=_WHEELS),)
+    inputs = (Port("wheel_angle", size=2, unit="rad", doc="true wheel angles [right, left]",
+                   elements=_WHEELS),)
     outputs = (
-        Port("angle", size=2, unit="rad", doc="measured wheel angles", elements=_WHEELS),
-        Port("speed", size=2, unit="rad/s", doc="wheel speeds (eq 29)", elements=_WHEELS),
-        Port("accel", size=2, unit="rad/s^2", doc="wheel accelerations (eq 30)", elements=_WHEELS),
+        Port("angle", size=2, unit="rad", doc="measured (quantised) wheel angles",
+             elements=_WHEELS),
+        Port("speed", size=2, unit="rad/s",
+             doc="wheel speeds from the pulse difference over one period (eq 29)",
+             elements=_WHEELS),
+        Port("accel", size=2, unit="rad/s^2",
+             doc="wheel accelerations from the second difference (eq 30)", elements=_WHEELS),
     )
     params = (
         Param("pulses_per_rev", kind="int", default=2000,

@@ -12,15 +12,10 @@ class LaserRangeFinder(Block):
     x_meas = x + bias + noise, with white Gaussian noise of std noise_std drawn from
     ctx.rng one sample ahead; sampled every period (the diagram can set a slower rate,
     then the measurement is held between samples).
-
-    Inputs:
-        pose [3] (any): true pose x [m], y [m], phi [rad]
-    Outputs:
-        x_measured [1] (m): measured x coordinate
     """
 
     type_name = "laser_range_finder"
-    inputs = (Port("pose", size=3, doc="true pose x, y, phi",
+    inputs = (Port("pose", size=3, doc="true pose x [m], y [m], phi [rad]",
                    elements=("x", "y", "phi")),)
     outputs = (Port("x_measured", size=1, unit="m", doc="measured x coordinate"),)
     params = noise_params(1, "m", std=0.01, what="x")

@@ -21,20 +21,15 @@ class Odometry(Block):
     speed over (t - T, t]), so pose(t) is the pose at t; update(t) commits it. phi is not
     wrapped. No noise of its own: the errors come from the encoders and from r, b, d
     differing from the plant's (the systematic errors of dead reckoning).
-
-    Inputs:
-        wheel_speed [2] (rad/s): measured wheel speeds [right, left]
-    Outputs:
-        pose [3] (any): dead-reckoned x [m], y [m], phi [rad]
-        body_velocity [2] (any): V [m/s], phi_dot [rad/s] (the Kalman filter's input u)
     """
 
     type_name = "odometry"
-    inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="measured wheel speeds",
+    inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="measured wheel speeds [right, left]",
                    elements=("right", "left")),)
     outputs = (
-        Port("pose", size=3, doc="dead-reckoned x, y, phi", elements=_POSE),
-        Port("body_velocity", size=2, doc="V, phi_dot", elements=("V", "phi_dot")),
+        Port("pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=_POSE),
+        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s] (the Kalman filter's input u)",
+             elements=("V", "phi_dot")),
     )
     params = (
         Param("r", kind="float", default=SIMULATION["r"], unit="m",

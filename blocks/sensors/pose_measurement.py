@@ -19,23 +19,17 @@ class PoseMeasurement(Block):
     phi = phi_odo + w_cam / (w_odo + w_cam) * wrap(phi_cam - phi_odo), wrap to (-pi, pi].
     It equals the plain weighted mean while the headings differ by less than pi.
     With heading_weights [1, 0] the camera input may stay unconnected.
-
-    Inputs:
-        lrf_x [1] (m): x measured by the laser range finder
-        odometry_pose [3] (any): dead-reckoned x [m], y [m], phi [rad]
-        camera_pose [3] (any): camera-measured x [m], y [m], phi [rad]
-    Outputs:
-        z [3] (any): measurement x [m], y [m], phi [rad] for kalman_pose
     """
 
     type_name = "pose_measurement"
     inputs = (
         Port("lrf_x", size=1, unit="m", doc="x measured by the laser range finder"),
-        Port("odometry_pose", size=3, doc="dead-reckoned pose", elements=_POSE),
-        Port("camera_pose", size=3, doc="camera-measured pose", optional=True,
+        Port("odometry_pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=_POSE),
+        Port("camera_pose", size=3, doc="camera-measured x [m], y [m], phi [rad]", optional=True,
              elements=_POSE),
     )
-    outputs = (Port("z", size=3, doc="KF measurement x, y, phi", elements=_POSE),)
+    outputs = (Port("z", size=3, doc="measurement x [m], y [m], phi [rad] for kalman_pose",
+                    elements=_POSE),)
     params = (
         Param("heading_weights", kind="vector", default=[0.5, 0.5],
               doc="weights of the [odometry, camera] headings in the fused phi", low=0.0, size=2),

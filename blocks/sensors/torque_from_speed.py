@@ -22,17 +22,13 @@ class TorqueFromSpeed(Block):
     speed : wheel speed, a factor that multiplies. At 30 r/min (0.47 m/s) this gives
     0.97 N m, the size of the IN theta_ddot (0.3 kg m^2 x 3 rad/s^2) it is compared with
     in eq 14; mu = 1/30 would give 1 mN m. Noise is drawn from ctx.rng one sample ahead.
-
-    Inputs:
-        speed [2] (rad/s): measured wheel speeds [right, left] (encoder.speed)
-    Outputs:
-        torque [2] (N m): estimated applied wheel torques [right, left]
     """
 
     type_name = "torque_from_speed"
-    inputs = (Port("speed", size=2, unit="rad/s", doc="measured wheel speeds", elements=_WHEELS),)
-    outputs = (Port("torque", size=2, unit="N m", doc="estimated applied torques",
-                    elements=_WHEELS),)
+    inputs = (Port("speed", size=2, unit="rad/s",
+                   doc="measured wheel speeds [right, left] (encoder.speed)", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m",
+                    doc="estimated applied wheel torques [right, left]", elements=_WHEELS),)
     params = (
         Param("kn", kind="float", default=MOTOR["kn"], unit="N m/(r/min)",
               doc="speed-torque constant K_n"),

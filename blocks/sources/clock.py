@@ -8,10 +8,6 @@ class Clock(Block):
     """The simulation time as a signal.
 
     y = t
-
-    Inputs:
-    Outputs:
-        y [1] (s): the current simulation time
     """
 
     type_name = "clock"

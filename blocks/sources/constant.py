@@ -13,10 +13,6 @@ class Constant(Block):
     """A constant signal.
 
     y = value (a scalar gives a 1-element signal, a list one element per entry).
-
-    Inputs:
-    Outputs:
-        y [value] (any): the constant value
     """
 
     type_name = "constant"

@@ -10,10 +10,6 @@ class WhiteNoise(Block):
 
     y_i ~ N(mean_i, std_i^2), drawn from the block's own generator (seeded from the diagram's
     seed and the block name), so the same diagram and seed give the same samples.
-
-    Inputs:
-    Outputs:
-        y [std] (any): the noise samples
     """
 
     type_name = "white_noise"

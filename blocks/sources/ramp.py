@@ -13,14 +13,11 @@ class Ramp(Block):
     """A ramp that starts at a given time.
 
     y = initial + slope * max(0, t - start_time) (elementwise; scalars broadcast).
-
-    Inputs:
-    Outputs:
-        y [slope] (any): the ramp signal (size: the longer of slope and initial)
     """
 
     type_name = "ramp"
-    outputs = (Port("y", size="slope", doc="the ramp signal"),)
+    outputs = (Port("y", size="slope",
+                    doc="the ramp signal (size: the longer of slope and initial)"),)
     params = (
         Param("slope", kind="any", default=1.0,
               doc="rate of change per second: a number or a list"),

@@ -19,14 +19,11 @@ class Sine(Block):
     y_i = bias_i + amplitude_i * sin(frequency_i * t + phase_i); each parameter is a number
     (used for every element) or a list. [1e4 sin t, 1e4 cos t] is amplitude [1e4, 1e4],
     frequency 1, phase [0, pi/2].
-
-    Inputs:
-    Outputs:
-        y [amplitude] (any): the sine waves (size: the longest parameter list)
     """
 
     type_name = "sine"
-    outputs = (Port("y", size="amplitude", doc="the sine waves"),)
+    outputs = (Port("y", size="amplitude",
+                    doc="the sine waves (size: the longest parameter list)"),)
     params = (
         Param("amplitude", kind="any", default=1.0, doc="peak value: a number or a list"),
         Param("frequency", kind="any", default=1.0, unit="rad/s",

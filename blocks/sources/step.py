@@ -13,14 +13,11 @@ class Step(Block):
     """A step from one value to another at a given time.
 
     y = before for t < time, y = after for t >= time (elementwise; scalars broadcast).
-
-    Inputs:
-    Outputs:
-        y [after] (any): the step signal (size: the longer of before and after)
     """
 
     type_name = "step"
-    outputs = (Port("y", size="after", doc="the step signal"),)
+    outputs = (Port("y", size="after",
+                    doc="the step signal (size: the longer of before and after)"),)
     params = (
         Param("time", kind="float", default=1.0, unit="s", doc="time of the step"),
         Param("before", kind="any", default=0.0,

@@ -24,20 +24,15 @@ class Trajectory(Block):
     its end (then holds). Derivatives are analytic:
     velocity = p'(s) s_dot, accel = p''(s) s_dot^2 + p'(s) s_ddot, phi = atan2(y', x')
     (unwrapped, continuous), phi_dot = kappa s_dot, phi_ddot = kappa' s_dot^2 + kappa s_ddot.
-
-    Inputs:
-    Outputs:
-        pose [3] (any): x [m], y [m], phi [rad]
-        velocity [3] (any): x_dot [m/s], y_dot [m/s], phi_dot [rad/s]
-        accel [3] (any): x_ddot [m/s^2], y_ddot [m/s^2], phi_ddot [rad/s^2]
     """
 
     type_name = "trajectory"
     inputs = ()
     outputs = (
-        Port("pose", size=3, doc="reference pose", elements=_POSE),
-        Port("velocity", size=3, doc="reference velocity", elements=_POSE),
-        Port("accel", size=3, doc="reference acceleration", elements=_POSE),
+        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=_POSE),
+        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=_POSE),
+        Port("accel", size=3, doc="x_ddot [m/s^2], y_ddot [m/s^2], phi_ddot [rad/s^2]",
+             elements=_POSE),
     )
     params = (
         Param("path", kind="choice", default="figure4b", doc="kind of path",
