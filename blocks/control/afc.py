@@ -7,9 +7,9 @@ import math
 from cosim.block import BASE, CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
-from blocks.robot.model import ROBOT_PARAMS, RobotModel
+from blocks.robot.model import RobotModel
+from blocks.robot.params import INERTIA_SOURCE, ROBOT_PARAMS, WHEELS
 
-_WHEELS = ("right", "left")
 IN_LOW, IN_HIGH = 0.4, 1.4
 """Bounds of eq 15 on IN, as fractions of diag(M_red)."""
 
@@ -35,33 +35,29 @@ class Afc(Block):
     type_name = "afc"
     inputs = (
         Port("torque_cmd", size=2, unit="N m", doc="torque command of the outer loop (e.g. RAC)",
-             elements=_WHEELS),
+             elements=WHEELS),
         Port("torque_meas", size=2, unit="N m", doc="measured applied torque (e.g. motor tau)",
-             elements=_WHEELS),
+             elements=WHEELS),
         Port("wheel_accel", size=2, unit="rad/s^2", doc="measured wheel accelerations",
-             elements=_WHEELS),
+             elements=WHEELS),
         Port("inertia", size=2, unit="kg m^2", doc="IN diagonal, used when inertia_source = input",
-             optional=True, elements=_WHEELS),
+             optional=True, elements=WHEELS),
     )
     outputs = (
-        Port("torque", size=2, unit="N m", doc="torque_cmd + disturbance_est", elements=_WHEELS),
-        Port("current_cmd", size=2, unit="A", doc="torque / kt", elements=_WHEELS),
+        Port("torque", size=2, unit="N m", doc="torque_cmd + disturbance_est", elements=WHEELS),
+        Port("current_cmd", size=2, unit="A", doc="torque / kt", elements=WHEELS),
         Port("disturbance_est", size=2, unit="N m",
-             doc="estimated disturbance torque tau_d* (sign: to add)", elements=_WHEELS),
+             doc="estimated disturbance torque tau_d* (sign: to add)", elements=WHEELS),
     )
     params = (
         Param("form", kind="choice", default="ideal",
               doc="ideal: solved algebraic loop; delayed: previous sample's measurements",
               choices=("ideal", "delayed")),
-        Param("inertia_source", kind="choice", default="model", doc="where IN comes from",
-              choices=("model", "constant", "input")),
-        Param("inertia_value", kind="vector", default=[], unit="kg m^2",
-              doc="IN diagonal [right, left] for inertia_source constant"),
         Param("kt", kind="float", default=0.265, unit="N m/A",
               doc="motor torque constant for current_cmd", low=0.0),
         Param("filter_time_constant", kind="float", default=0.0, unit="s",
               doc="low-pass on the estimate, delayed form only (0 = off)", low=0.0),
-    ) + ROBOT_PARAMS
+    ) + INERTIA_SOURCE + ROBOT_PARAMS
     sample_time = CONTINUOUS
 
     def check(self) -> None:

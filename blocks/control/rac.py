@@ -6,10 +6,9 @@ import math
 from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
-from blocks.robot.model import ROBOT_PARAMS, RobotModel
+from blocks.robot.model import RobotModel
+from blocks.robot.params import INERTIA_SOURCE, POSE, ROBOT_PARAMS, WHEELS
 
-_POSE = ("x", "y", "phi")
-_WHEELS = ("right", "left")
 _TWO_PI = 2.0 * math.pi
 
 
@@ -35,20 +34,20 @@ class Rac(Block):
 
     type_name = "rac"
     inputs = (
-        Port("pose_ref", size=3, doc="reference x [m], y [m], phi [rad]", elements=_POSE),
-        Port("vel_ref", size=3, doc="reference velocity [m/s, m/s, rad/s]", elements=_POSE),
+        Port("pose_ref", size=3, doc="reference x [m], y [m], phi [rad]", elements=POSE),
+        Port("vel_ref", size=3, doc="reference velocity [m/s, m/s, rad/s]", elements=POSE),
         Port("acc_ref", size=3, doc="reference acceleration [m/s^2, m/s^2, rad/s^2]",
-             elements=_POSE),
-        Port("pose", size=3, doc="measured or estimated pose", elements=_POSE),
-        Port("velocity", size=3, doc="measured or estimated velocity", elements=_POSE),
+             elements=POSE),
+        Port("pose", size=3, doc="measured or estimated pose", elements=POSE),
+        Port("velocity", size=3, doc="measured or estimated velocity", elements=POSE),
         Port("inertia", size=2, unit="kg m^2",
              doc="IN diagonal [right, left], used when inertia_source = input", optional=True,
-             elements=_WHEELS),
+             elements=WHEELS),
     )
     outputs = (
         Port("wheel_accel_cmd", size=2, unit="rad/s^2",
-             doc="commanded wheel accelerations [right, left]", elements=_WHEELS),
-        Port("torque", size=2, unit="N m", doc="torque command [right, left]", elements=_WHEELS),
+             doc="commanded wheel accelerations [right, left]", elements=WHEELS),
+        Port("torque", size=2, unit="N m", doc="torque command [right, left]", elements=WHEELS),
         Port("error", size=3, doc="pose_ref - pose: e_x [m], e_y [m], e_phi [rad]",
              elements=("e_x", "e_y", "e_phi")),
     )
@@ -63,11 +62,7 @@ class Rac(Block):
         Param("torque_map", kind="choice", default="inertia",
               doc="inertia: IN theta_ddot (paper); computed_torque: M_red theta_ddot + c(eta)",
               choices=("inertia", "computed_torque")),
-        Param("inertia_source", kind="choice", default="model", doc="where IN comes from",
-              choices=("model", "constant", "input")),
-        Param("inertia_value", kind="vector", default=[], unit="kg m^2",
-              doc="IN diagonal [right, left] for inertia_source constant"),
-    ) + ROBOT_PARAMS
+    ) + INERTIA_SOURCE + ROBOT_PARAMS
     sample_time = CONTINUOUS
 
     def check(self) -> None:

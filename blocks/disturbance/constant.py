@@ -2,8 +2,7 @@
 from __future__ import annotations
 
 from cosim.block import CONTINUOUS, Block, Param, Port
-
-_WHEELS = ("right", "left")
+from blocks.robot.params import WHEELS
 
 
 class ConstantTorque(Block):
@@ -11,7 +10,7 @@ class ConstantTorque(Block):
 
     type_name = "constant_torque"
     outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
-                    elements=_WHEELS),)
+                    elements=WHEELS),)
     params = (
         Param("value", kind="vector", default=[0.1, 0.1], unit="N m",
               doc="torque per wheel [right, left]", size=2),

@@ -4,8 +4,7 @@ from __future__ import annotations
 import math
 
 from cosim.block import CONTINUOUS, Block, Param, Port
-
-_WHEELS = ("right", "left")
+from blocks.robot.params import WHEELS
 
 
 class HarmonicTorque(Block):
@@ -17,7 +16,7 @@ class HarmonicTorque(Block):
 
     type_name = "harmonic_torque"
     outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
-                    elements=_WHEELS),)
+                    elements=WHEELS),)
     params = (
         Param("amplitude", kind="vector", default=[10000.0, 10000.0], unit="N m",
               doc="amplitude per wheel", size=2),

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from cosim.block import BASE, Block, Param, Port
 from cosim.errors import ParameterError
+from blocks.robot.params import WHEELS
 
-_WHEELS = ("right", "left")
 _CHUNK = 4096
 """Samples drawn per call to the generator (amortises numpy's call cost)."""
 
@@ -18,7 +18,7 @@ class TorqueNoise(Block):
 
     type_name = "torque_noise"
     outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
-                    elements=_WHEELS),)
+                    elements=WHEELS),)
     params = (
         Param("std", kind="vector", default=[0.1, 0.1], unit="N m",
               doc="standard deviation per wheel", size=2),

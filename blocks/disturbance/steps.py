@@ -5,8 +5,8 @@ from bisect import bisect_right
 
 from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
+from blocks.robot.params import WHEELS
 
-_WHEELS = ("right", "left")
 _EPS = 1e-9
 """Tolerance [s] so that a step at t = k h is taken at that step despite float rounding."""
 
@@ -16,7 +16,7 @@ class TorqueSteps(Block):
 
     type_name = "torque_steps"
     outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
-                    elements=_WHEELS),)
+                    elements=WHEELS),)
     params = (
         Param("times", kind="vector", default=[1.0], unit="s", doc="step times, increasing"),
         Param("values", kind="matrix", default=[[0.1, 0.1]], unit="N m",

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from filterpy.kalman import KalmanFilter
@@ -9,9 +10,8 @@ from filterpy.kalman import KalmanFilter
 from cosim.block import BASE, Block, Param, Port
 from cosim.errors import BlockError, ParameterError
 
-from blocks.robot.presets import SIMULATION
+from blocks.robot.params import BODY_VELOCITY, OFFSET, POSE, POSE0
 
-_POSE = ("x", "y", "phi")
 _TWO_PI = 2.0 * math.pi
 
 
@@ -36,14 +36,14 @@ class KalmanPose(Block):
     type_name = "kalman_pose"
     inputs = (
         Port("u", size=2, doc="V [m/s], phi_dot [rad/s] (odometry.body_velocity)",
-             feedthrough=False, elements=("V", "phi_dot")),
+             feedthrough=False, elements=BODY_VELOCITY),
         Port("z", size=3, doc="measured x [m], y [m], phi [rad] (pose_measurement.z)",
-             feedthrough=False, elements=_POSE),
+             feedthrough=False, elements=POSE),
     )
     outputs = (
-        Port("pose", size=3, doc="estimated x [m], y [m], phi [rad]", elements=_POSE),
+        Port("pose", size=3, doc="estimated x [m], y [m], phi [rad]", elements=POSE),
         Port("variance", size=3, doc="diagonal of the scaled covariance P~ [m^2, m^2, rad^2]",
-             elements=_POSE),
+             elements=POSE),
     )
     params = (
         Param("Q", kind="vector", default=[0.001] * 3,
@@ -52,10 +52,8 @@ class KalmanPose(Block):
               doc="diagonal of the measurement covariance R (eq 35)", size=3),
         Param("xi", kind="float", default=3.0,
               doc="forgetting factor xi of eq 35 (1 = constant Q, R)", low=1.0),
-        Param("d", kind="float", default=SIMULATION["d"], unit="m",
-              doc="offset of the tracked point ahead of the axle"),
-        Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],
-              doc="initial estimate [x m, y m, phi rad]", size=3),
+        OFFSET,
+        replace(POSE0, doc="initial estimate [x m, y m, phi rad]"),
         Param("P0", kind="vector", default=[1.0] * 3,
               doc="diagonal of the initial covariance", low=0.0, size=3),
         Param("wrap_innovation", kind="bool", default=True,

@@ -7,8 +7,7 @@ from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
 from .presets import MOTOR
-
-_WHEELS = ("right", "left")
+from .params import WHEELS
 
 
 class DcMotor(Block):
@@ -28,15 +27,15 @@ class DcMotor(Block):
     inputs = (
         Port("command", size=2,
              doc="current command [A] (mode current) or voltage [V] (mode voltage)",
-             elements=_WHEELS),
+             elements=WHEELS),
         Port("omega", size=2, unit="rad/s",
              doc="wheel speeds, for the back EMF (read in derivatives only)", feedthrough=False,
-             optional=True, elements=_WHEELS),
+             optional=True, elements=WHEELS),
     )
     outputs = (
         Port("tau", size=2, unit="N m", doc="torques at the wheel axes [right, left]",
-             elements=_WHEELS),
-        Port("current", size=2, unit="A", doc="armature currents [right, left]", elements=_WHEELS),
+             elements=WHEELS),
+        Port("current", size=2, unit="A", doc="armature currents [right, left]", elements=WHEELS),
     )
     params = (
         Param("mode", kind="choice", default="current",

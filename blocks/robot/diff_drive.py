@@ -6,10 +6,8 @@ import math
 
 from cosim.block import CONTINUOUS, Block, Param, Port
 
-from .model import ROBOT_PARAMS, RobotModel
-
-_POSE = ("x", "y", "phi")
-_WHEELS = ("right", "left")
+from .model import RobotModel
+from .params import BODY_VELOCITY, POSE, POSE0, ROBOT_PARAMS, WHEELS
 
 
 class DiffDrive(Block):
@@ -30,28 +28,27 @@ class DiffDrive(Block):
 
     type_name = "diff_drive"
     inputs = (
-        Port("torque", size=2, unit="N m", doc="wheel torques [right, left]", elements=_WHEELS),
+        Port("torque", size=2, unit="N m", doc="wheel torques [right, left]", elements=WHEELS),
         Port("disturbance", size=2, unit="N m",
              doc="disturbance torques at the wheels [right, left]", optional=True,
-             elements=_WHEELS),
+             elements=WHEELS),
     )
     outputs = (
-        Port("pose", size=3, doc="x [m], y [m], phi [rad] of the mass centre", elements=_POSE,
+        Port("pose", size=3, doc="x [m], y [m], phi [rad] of the mass centre", elements=POSE,
              depends=()),
-        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=_POSE,
+        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE,
              depends=()),
         Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s] (eq 3, 4)",
-             elements=("V", "phi_dot"), depends=()),
-        Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=_WHEELS,
+             elements=BODY_VELOCITY, depends=()),
+        Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=WHEELS,
              depends=()),
-        Port("wheel_speed", size=2, unit="rad/s", doc="theta_dot [right, left]", elements=_WHEELS,
+        Port("wheel_speed", size=2, unit="rad/s", doc="theta_dot [right, left]", elements=WHEELS,
              depends=()),
         Port("wheel_accel", size=2, unit="rad/s^2",
-             doc="theta_ddot [right, left] at t (feedthrough of the torques)", elements=_WHEELS),
+             doc="theta_ddot [right, left] at t (feedthrough of the torques)", elements=WHEELS),
     )
     params = ROBOT_PARAMS + (
-        Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],
-              doc="initial pose [x m, y m, phi rad]", size=3),
+        POSE0,
         Param("wheel_speed0", kind="vector", default=[0.0, 0.0], unit="rad/s",
               doc="initial wheel speeds", size=2),
         Param("accel_output", kind="bool", default=True,

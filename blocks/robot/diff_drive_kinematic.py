@@ -3,13 +3,10 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Port
 from cosim.errors import ParameterError
 
-from .presets import SIMULATION
-
-_POSE = ("x", "y", "phi")
-_WHEELS = ("right", "left")
+from .params import BODY_VELOCITY, HALF_AXLE, OFFSET, POSE, POSE0, WHEELS, WHEEL_RADIUS
 
 
 class DiffDriveKinematic(Block):
@@ -23,21 +20,18 @@ class DiffDriveKinematic(Block):
 
     type_name = "diff_drive_kinematic"
     inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="wheel speeds [right, left]",
-                   elements=_WHEELS),)
+                   elements=WHEELS),)
     outputs = (
-        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=_POSE),
-        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=_POSE),
-        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]", elements=("V", "phi_dot")),
-        Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=_WHEELS),
+        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=POSE),
+        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE),
+        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]", elements=BODY_VELOCITY),
+        Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=WHEELS),
     )
     params = (
-        Param("r", kind="float", default=SIMULATION["r"], unit="m", doc="wheel radius"),
-        Param("b", kind="float", default=SIMULATION["b"], unit="m",
-              doc="half the distance between the wheels"),
-        Param("d", kind="float", default=SIMULATION["d"], unit="m",
-              doc="offset of the tracked point ahead of the axle"),
-        Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],
-              doc="initial pose [x m, y m, phi rad]", size=3),
+        WHEEL_RADIUS,
+        HALF_AXLE,
+        OFFSET,
+        POSE0,
     )
     sample_time = CONTINUOUS
     n_states = 5

@@ -19,27 +19,7 @@ and  c = (r/2) m_c d [-w^2 + w V/b, -w^2 - w V/b]  with the platform mass m_c = 
 """
 from __future__ import annotations
 
-from cosim.block import Param
 from cosim.errors import ParameterError
-
-from .presets import SIMULATION
-
-ROBOT_PARAMS: tuple[Param, ...] = (
-    Param("r", kind="float", default=SIMULATION["r"], unit="m", doc="wheel radius"),
-    Param("b", kind="float", default=SIMULATION["b"], unit="m",
-          doc="half the distance between the wheels"),
-    Param("d", kind="float", default=SIMULATION["d"], unit="m",
-          doc="offset of the mass centre ahead of the axle"),
-    Param("m", kind="float", default=SIMULATION["m"], unit="kg",
-          doc="total mass (platform + 2 wheels/motors)"),
-    Param("m_w", kind="float", default=SIMULATION["m_w"], unit="kg",
-          doc="mass of one wheel with its motor"),
-    Param("I", kind="float", default=SIMULATION["I"], unit="kg m^2",
-          doc="total yaw inertia about P (eq 12)"),
-    Param("I_w", kind="float", default=SIMULATION["I_w"], unit="kg m^2",
-          doc="inertia of one wheel about its axle"),
-)
-"""The seven geometry/inertia parameters (defaults: the paper's simulated robot)."""
 
 
 class RobotModel:

@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Port
 
-from .presets import SIMULATION
-
-_POSE = ("x", "y", "phi")
+from .params import BODY_VELOCITY, OFFSET, POSE
 
 
 class WorldVelocity(Block):
@@ -20,11 +19,10 @@ class WorldVelocity(Block):
 
     type_name = "world_velocity"
     inputs = (Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]",
-                   elements=("V", "phi_dot")),
-              Port("pose", size=3, doc="x, y, phi (only phi is used)", elements=_POSE))
-    outputs = (Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=_POSE),)
-    params = (Param("d", kind="float", default=SIMULATION["d"], unit="m",
-                    doc="offset of the point ahead of the axle", low=0.0),)
+                   elements=BODY_VELOCITY),
+              Port("pose", size=3, doc="x, y, phi (only phi is used)", elements=POSE))
+    outputs = (Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=POSE),)
+    params = (replace(OFFSET, low=0.0),)
     sample_time = CONTINUOUS
 
     def output(self, t: float) -> None:

@@ -6,8 +6,7 @@ import math
 from cosim.block import BASE, Block, Param, Port
 
 from .noise import Noise, noise_params
-
-_POSE = ("x", "y", "phi")
+from blocks.robot.params import POSE
 
 
 class CameraPose(Block):
@@ -19,9 +18,9 @@ class CameraPose(Block):
     """
 
     type_name = "camera_pose"
-    inputs = (Port("pose", size=3, doc="true pose x [m], y [m], phi [rad]", elements=_POSE),)
+    inputs = (Port("pose", size=3, doc="true pose x [m], y [m], phi [rad]", elements=POSE),)
     outputs = (Port("pose_measured", size=3, doc="measured x [m], y [m], phi [rad]",
-                    elements=_POSE),)
+                    elements=POSE),)
     params = noise_params(3, "", std=[0.02, 0.02, 0.01], what="x [m], y [m], phi [rad]") + (
         Param("wrap_heading", kind="bool", default=False,
               doc="report phi wrapped to (-pi, pi]"),

@@ -6,8 +6,8 @@ import math
 from cosim.block import BASE, Block, Param, Port
 
 from .noise import Noise, noise_params
+from blocks.robot.params import WHEELS
 
-_WHEELS = ("right", "left")
 _EDGE_TOL = 1e-9
 """Pulses: an angle within this of an edge counts the edge (floating-point rounding)."""
 
@@ -27,15 +27,15 @@ class Encoder(Block):
 
     type_name = "encoder"
     inputs = (Port("wheel_angle", size=2, unit="rad", doc="true wheel angles [right, left]",
-                   elements=_WHEELS),)
+                   elements=WHEELS),)
     outputs = (
         Port("angle", size=2, unit="rad", doc="measured (quantised) wheel angles",
-             elements=_WHEELS),
+             elements=WHEELS),
         Port("speed", size=2, unit="rad/s",
              doc="wheel speeds from the pulse difference over one period (eq 29)",
-             elements=_WHEELS),
+             elements=WHEELS),
         Port("accel", size=2, unit="rad/s^2",
-             doc="wheel accelerations from the second difference (eq 30)", elements=_WHEELS),
+             doc="wheel accelerations from the second difference (eq 30)", elements=WHEELS),
     )
     params = (
         Param("pulses_per_rev", kind="int", default=2000,

@@ -3,12 +3,10 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Port
 from cosim.errors import ParameterError
 
-from blocks.robot.presets import SIMULATION
-
-_POSE = ("x", "y", "phi")
+from blocks.robot.params import BODY_VELOCITY, HALF_AXLE, OFFSET, POSE, POSE0, WHEELS, WHEEL_RADIUS
 
 
 class Odometry(Block):
@@ -25,21 +23,17 @@ class Odometry(Block):
 
     type_name = "odometry"
     inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="measured wheel speeds [right, left]",
-                   elements=("right", "left")),)
+                   elements=WHEELS),)
     outputs = (
-        Port("pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=_POSE),
+        Port("pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=POSE),
         Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s] (the Kalman filter's input u)",
-             elements=("V", "phi_dot")),
+             elements=BODY_VELOCITY),
     )
     params = (
-        Param("r", kind="float", default=SIMULATION["r"], unit="m",
-              doc="wheel radius assumed by the odometry"),
-        Param("b", kind="float", default=SIMULATION["b"], unit="m",
-              doc="half the distance between the wheels"),
-        Param("d", kind="float", default=SIMULATION["d"], unit="m",
-              doc="offset of the tracked point ahead of the axle"),
-        Param("pose0", kind="vector", default=[0.0, 0.0, 0.0],
-              doc="initial pose [x m, y m, phi rad]", size=3),
+        WHEEL_RADIUS,
+        HALF_AXLE,
+        OFFSET,
+        POSE0,
     )
     sample_time = BASE
 

@@ -5,8 +5,8 @@ import math
 
 from cosim.block import BASE, Block, Param, Port
 from cosim.errors import ParameterError
+from blocks.robot.params import POSE
 
-_POSE = ("x", "y", "phi")
 _TWO_PI = 2.0 * math.pi
 
 
@@ -24,12 +24,12 @@ class PoseMeasurement(Block):
     type_name = "pose_measurement"
     inputs = (
         Port("lrf_x", size=1, unit="m", doc="x measured by the laser range finder"),
-        Port("odometry_pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=_POSE),
+        Port("odometry_pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=POSE),
         Port("camera_pose", size=3, doc="camera-measured x [m], y [m], phi [rad]", optional=True,
-             elements=_POSE),
+             elements=POSE),
     )
     outputs = (Port("z", size=3, doc="measurement x [m], y [m], phi [rad] for kalman_pose",
-                    elements=_POSE),)
+                    elements=POSE),)
     params = (
         Param("heading_weights", kind="vector", default=[0.5, 0.5],
               doc="weights of the [odometry, camera] headings in the fused phi", low=0.0, size=2),

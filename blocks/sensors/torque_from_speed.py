@@ -9,8 +9,8 @@ from cosim.errors import ParameterError
 from blocks.robot.presets import MOTOR
 
 from .noise import Noise, noise_params
+from blocks.robot.params import WHEELS
 
-_WHEELS = ("right", "left")
 _RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
 
@@ -26,9 +26,9 @@ class TorqueFromSpeed(Block):
 
     type_name = "torque_from_speed"
     inputs = (Port("speed", size=2, unit="rad/s",
-                   doc="measured wheel speeds [right, left] (encoder.speed)", elements=_WHEELS),)
+                   doc="measured wheel speeds [right, left] (encoder.speed)", elements=WHEELS),)
     outputs = (Port("torque", size=2, unit="N m",
-                    doc="estimated applied wheel torques [right, left]", elements=_WHEELS),)
+                    doc="estimated applied wheel torques [right, left]", elements=WHEELS),)
     params = (
         Param("kn", kind="float", default=MOTOR["kn"], unit="N m/(r/min)",
               doc="speed-torque constant K_n"),

@@ -8,8 +8,7 @@ from cosim.errors import ParameterError
 
 from .figure4b import WAYPOINTS as FIGURE4B
 from .path import ArcLengthSpline, SpeedProfile
-
-_POSE = ("x", "y", "phi")
+from blocks.robot.params import POSE
 
 
 class Trajectory(Block):
@@ -29,10 +28,10 @@ class Trajectory(Block):
     type_name = "trajectory"
     inputs = ()
     outputs = (
-        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=_POSE),
-        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=_POSE),
+        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=POSE),
+        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE),
         Port("accel", size=3, doc="x_ddot [m/s^2], y_ddot [m/s^2], phi_ddot [rad/s^2]",
-             elements=_POSE),
+             elements=POSE),
     )
     params = (
         Param("path", kind="choice", default="figure4b", doc="kind of path",
