@@ -4,9 +4,9 @@ from __future__ import annotations
 from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
 from cosim.errors import ParameterError
 
-from blocks.continuous.linear import product, sparse_rows
+from blocks.continuous.linear import sparse_rows
 
-from .specialise import UNROLL, accumulate, compile_function, per_element, times
+from .specialise import ElementMath
 from .vectors import is_number, is_vector
 
 _SCALAR, _ELEMENTWISE, _MATRIX = 0, 1, 2
@@ -57,42 +57,21 @@ class Gain(Block):
         return {"y": n}
 
     def initialize(self, ctx) -> None:
-        self.output = self._specialised()
-
-    def _specialised(self):
-        mode, k = self._mode, self._k
-        env = {"u": self.u, "y": self.y, "k": k, "product": product}
-        if mode == _SCALAR:
-            def element(i):
-                return [f"y[{i}] = {times(k, f'u[{i}]', env)}"]
-            lines = per_element(len(self.u), element)
-        elif mode == _ELEMENTWISE:
-            def element(i):
-                if isinstance(i, str):
-                    return ["y[i] = k[i] * u[i]"]
-                return [f"y[{i}] = {times(k[i], f'u[{i}]', env)}"]
-            lines = per_element(len(self.u), element)
-        elif sum(map(len, k)) <= UNROLL * UNROLL:
-            # like product(): 0.0 + c u_j over the non-zero entries, left to right; all
-            # rows are computed before any is stored (y may be u, in a loop through K)
-            lines = [f"a{r} = " + accumulate("0.0", ((c, f"u[{j}]") for j, c in row), env)
-                     for r, row in enumerate(k)]
-            lines += [f"y[{r}] = a{r}" for r in range(len(k))]
+        mode, k, u = self._mode, self._k, self.u
+        if mode == _MATRIX:  # y_r = 0.0 + K_r1 u_1 + ... over the non-zero entries
+            rows = [[{"k": c, "u": (u, j)} for j, c in row] for row in k]
+            self._math = ElementMath(scale, self.y, rows, start=0.0)
         else:
-            lines = ["y[:] = product(k, u)"]
-        return compile_function("gain_output", "t", lines, env, owner=self)
+            ks = (k,) * len(u) if mode == _SCALAR else k
+            self._math = ElementMath(scale, self.y, [[{"k": ks[i], "u": (u, i)}]
+                                                     for i in range(len(u))])
+        self.output = self._math.compile("gain_output", owner=self)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        mode, k, u, y = self._mode, self._k, self.u, self.y
-        if mode == _SCALAR:
-            if len(u) == 1:
-                y[0] = k * u[0]
-            else:
-                for i in range(len(u)):
-                    y[i] = k * u[i]
-        elif mode == _ELEMENTWISE:
-            for i in range(len(u)):
-                y[i] = k[i] * u[i]
-        else:
-            y[:] = product(k, u)
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def scale(k, u):
+    """The math of the gain, per term: k u."""
+    return k * u

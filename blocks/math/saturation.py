@@ -4,7 +4,7 @@ from __future__ import annotations
 from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
 from cosim.errors import ParameterError
 
-from .specialise import compile_function, literal, per_element
+from .specialise import ElementMath
 from .vectors import as_vector, fit
 
 
@@ -40,30 +40,16 @@ class Saturation(Block):
         return {"y": n}
 
     def initialize(self, ctx) -> None:
-        self.output = self._specialised()
-
-    def _specialised(self):
-        env = {"u": self.u, "y": self.y, "LIMITS": self._limits}
-
-        def element(i):
-            if isinstance(i, str):
-                return ["v = u[i]", "lo, hi = LIMITS[i]",
-                        "y[i] = lo if v < lo else hi if v > hi else v"]
-            lo, hi = (literal(x, env) for x in self._limits[i])
-            return [f"v = u[{i}]", f"y[{i}] = {lo} if v < {lo} else {hi} if v > {hi} else v"]
-        return compile_function("saturation_output", "t", per_element(len(self.y), element),
-                                env, owner=self)
+        rows = [[{"u": (self.u, i), "lower": lo, "upper": hi}]
+                for i, (lo, hi) in enumerate(self._limits)]
+        self._math = ElementMath(clamp, self.y, rows)
+        self.output = self._math.compile("saturation_output", owner=self)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        u = self.u
-        if len(u) == 1:
-            v = u[0]
-            lo, hi = self._limits[0]
-            self.y[0] = lo if v < lo else hi if v > hi else v
-        else:
-            y, i = self.y, 0
-            for lo, hi in self._limits:
-                v = u[i]
-                y[i] = lo if v < lo else hi if v > hi else v
-                i += 1
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def clamp(u, lower, upper):
+    """The math of the saturation, per element: min(max(u, lower), upper) (NaN passes)."""
+    return lower if u < lower else upper if u > upper else u

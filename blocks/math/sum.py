@@ -4,7 +4,7 @@ from __future__ import annotations
 from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
 from cosim.errors import ParameterError
 
-from .specialise import accumulate, compile_function, per_element
+from .specialise import ElementMath
 from .vectors import same_sizes
 
 
@@ -38,31 +38,17 @@ class Sum(Block):
                                 "signs")}
 
     def initialize(self, ctx) -> None:
-        self._terms = tuple((1.0 if s == "+" else -1.0, getattr(self, f"u{i}"))
-                            for i, s in enumerate(self.signs, 1))
-        self.output = self._specialised()
-
-    def _specialised(self):
-        env = {"y": self.y}
-        env.update((f"u{i}", getattr(self, f"u{i}")) for i in range(1, len(self.signs) + 1))
-
-        def element(i):  # as the reference: 0.0, then each term added in order
-            terms = ((s, f"u{n}[{i}]") for n, (s, _) in enumerate(self._terms, 1))
-            return [f"y[{i}] = " + accumulate("0.0", terms, env)]
-        return compile_function("sum_output", "t", per_element(len(self.y), element), env,
-                                owner=self)
+        terms = [(1.0 if s == "+" else -1.0, getattr(self, f"u{i}"))
+                 for i, s in enumerate(self.signs, 1)]
+        rows = [[{"s": s, "u": (u, i)} for s, u in terms] for i in range(len(self.y))]
+        self._math = ElementMath(signed, self.y, rows, start=0.0)
+        self.output = self._math.compile("sum_output", owner=self)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        y, terms = self.y, self._terms
-        if len(y) == 1:
-            acc = 0.0
-            for s, u in terms:
-                acc += s * u[0]
-            y[0] = acc
-            return
-        for i in range(len(y)):
-            acc = 0.0
-            for s, u in terms:
-                acc += s * u[i]
-            y[i] = acc
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def signed(s, u):
+    """The math of the sum, per term: s u (s = +1 or -1), added to 0.0 left to right."""
+    return s * u

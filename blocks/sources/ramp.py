@@ -5,7 +5,7 @@ from dataclasses import replace
 
 from cosim.block import CONTINUOUS, Block, Param, Port
 
-from blocks.math.specialise import compile_function, minus, per_element, plus, times
+from blocks.math.specialise import TIME, ElementMath
 from blocks.math.vectors import as_vector, common_length, fit
 
 
@@ -39,28 +39,18 @@ class Ramp(Block):
         return (), (replace(self.outputs[0], size=len(self._pairs)),)
 
     def initialize(self, ctx) -> None:
-        self.output = self._specialised()
+        rows = [[{"initial": y0, "slope": k, "t": TIME, "start_time": self.start_time}]
+                for y0, k in self._pairs]
+        self._math = ElementMath(ramp, self.y, rows)
+        self.output = self._math.compile("ramp_output", owner=self)
         self.output(0.0)
 
-    def _specialised(self):
-        env = {"y": self.y, "Y0": tuple(p[0] for p in self._pairs),
-               "K": tuple(p[1] for p in self._pairs)}
-        lines = [f"dt = {minus('t', self.start_time, env)}", "if dt < 0.0:", "    dt = 0.0"]
-
-        def element(i):
-            if isinstance(i, str):
-                return ["y[i] = Y0[i] + K[i] * dt"]
-            y0, k = self._pairs[i]
-            return [f"y[{i}] = {plus(y0, times(k, 'dt', env), env)}"]
-        return compile_function("ramp_output", "t", lines + per_element(len(self.y), element),
-                                env, owner=self)
-
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        dt = t - self.start_time
-        if dt < 0.0:
-            dt = 0.0
-        y, i = self.y, 0
-        for y0, k in self._pairs:
-            y[i] = y0 + k * dt
-            i += 1
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def ramp(initial, slope, t, start_time):
+    """The math of the ramp source, per element (t - start_time < 0 exactly when t <
+    start_time; NaN passes)."""
+    return initial + slope * (0.0 if t < start_time else t - start_time)

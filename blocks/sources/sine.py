@@ -6,8 +6,7 @@ from math import sin
 
 from cosim.block import CONTINUOUS, Block, Param, Port
 
-from blocks.math.specialise import (compile_function, negative_zero, per_element, plus,
-                                     times)
+from blocks.math.specialise import TIME, ElementMath
 from blocks.math.vectors import as_vector, common_length, fit
 
 _NAMES = ("amplitude", "frequency", "phase", "bias")
@@ -45,29 +44,17 @@ class Sine(Block):
         return (), (replace(self.outputs[0], size=len(self._terms)),)
 
     def initialize(self, ctx) -> None:
-        self.output = self._specialised()
+        rows = [[{"bias": b, "amplitude": a, "frequency": w, "phase": p, "t": TIME}]
+                for b, a, w, p in self._terms]
+        self._math = ElementMath(wave, self.y, rows)
+        self.output = self._math.compile("sine_output", owner=self)
         self.output(0.0)
 
-    def _specialised(self):
-        terms = self._terms
-        env = {"y": self.y, "sin": sin, "TERMS": terms}
-
-        def element(i):
-            if isinstance(i, str):
-                return ["b, a, w, p = TERMS[i]", "y[i] = b + a * sin(w * t + p)"]
-            b, a, w, p = terms[i]
-            arg = times(w, "t", env)
-            # a phase of +0.0 only turns an argument of -0.0 into 0.0; after sin, the
-            # amplitude and the bias both give the same value, unless the bias is -0.0
-            if p != 0.0 or negative_zero(b):
-                arg = plus(p, arg, env, first=False)
-            return [f"y[{i}] = {plus(b, times(a, f'sin({arg})', env), env)}"]
-        return compile_function("sine_output", "t", per_element(len(terms), element), env,
-                                owner=self)
-
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        y, i = self.y, 0
-        for b, a, w, p in self._terms:
-            y[i] = b + a * sin(w * t + p)
-            i += 1
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def wave(bias, amplitude, frequency, phase, t):
+    """The math of the sine source, per element."""
+    return bias + amplitude * sin(frequency * t + phase)

@@ -5,7 +5,7 @@ from dataclasses import replace
 
 from cosim.block import CONTINUOUS, Block, Param, Port
 
-from blocks.math.specialise import UNROLL, compile_function, literal
+from blocks.math.specialise import TIME, ElementMath
 from blocks.math.vectors import as_vector, common_length, fit
 
 
@@ -38,21 +38,17 @@ class Step(Block):
         return (), (replace(self.outputs[0], size=len(self._after)),)
 
     def initialize(self, ctx) -> None:
-        self.output = self._specialised()
+        rows = [[{"before": b, "after": a, "t": TIME, "time": self.time}]
+                for b, a in zip(self._before, self._after)]
+        self._math = ElementMath(step, self.y, rows)
+        self.output = self._math.compile("step_output", owner=self)
         self.output(0.0)
 
-    def _specialised(self):
-        env = {"y": self.y, "after": self._after, "before": self._before}
-
-        def writes(name):
-            values = env[name]
-            if len(values) > UNROLL:
-                return [f"    y[:] = {name}"]
-            return [f"    y[{i}] = {literal(v, env)}" for i, v in enumerate(values)]
-        lines = [f"if t >= {literal(self.time, env)}:", *writes("after"),
-                 "else:", *writes("before")]
-        return compile_function("step_output", "t", lines, env, owner=self)
-
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        self.y[:] = self._after if t >= self.time else self._before
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def step(before, after, t, time):
+    """The math of the step source, per element."""
+    return after if t >= time else before

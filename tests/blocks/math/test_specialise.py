@@ -1,7 +1,9 @@
-"""The per-instance specialised ``output`` of the generic blocks against the reference method.
+"""The per-instance specialised ``output`` of the generic blocks against their one definition.
 
-Each block installs a generated ``output`` in ``initialize``; the class method stays the
-reference. Both must give the same floats (signed zeros and NaN included), the same errors,
+Each block installs a generated ``output`` in ``initialize``; the class method is the
+reference: for gain, sum, saturation, sine, ramp and step it evaluates the block's
+per-element function as plain calls (``ElementMath.evaluate``), and the fast path is derived
+from that same function, so these tests check the derivation over random inputs. Both must give the same floats (signed zeros and NaN included), the same errors,
 for scalar/vector/matrix parameters and 1..10 elements (unrolled up to 8, a loop beyond).
 """
 import math
