@@ -11,18 +11,13 @@ class Integrator(Block):
 
     dx/dt = u, y = x, x(0) = initial. One state per input element; the output depends on
     the state only, so the input is not feedthrough (an integrator breaks algebraic loops).
-
-    Inputs:
-        u [*] (any): signal to integrate
-    Outputs:
-        y [*] (any): the integral of u plus initial
     """
 
     type_name = "integrator"
-    inputs = (Port("u", INHERIT, None, "signal to integrate", feedthrough=False),)
-    outputs = (Port("y", INHERIT, None, "the integral of u plus initial", like="u"),)
-    params = (Param("initial", "any", 0.0, "",
-                    "initial state: a number (every element) or a list"),)
+    inputs = (Port("u", size=INHERIT, doc="signal to integrate", feedthrough=False),)
+    outputs = (Port("y", size=INHERIT, doc="the integral of u plus initial", like="u"),)
+    params = (Param("initial", kind="any", default=0.0,
+                    doc="initial state: a number (every element) or a list"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:

@@ -14,19 +14,14 @@ class TransferFn(StateSpace):
     powers of s (num [1], den [1, 1] is 1 / (s + 1)); proper only (q <= n). Realised as
     controllable canonical state space (scipy.signal.tf2ss) with n engine-integrated
     states; the input is feedthrough only if the function is biproper (q = n).
-
-    Inputs:
-        u [1] (any): input signal
-    Outputs:
-        y [1] (any): filtered signal
     """
 
     type_name = "transfer_fn"
-    inputs = (Port("u", 1, None, "input signal"),)
-    outputs = (Port("y", 1, None, "filtered signal"),)
+    inputs = (Port("u", size=1, doc="input signal"),)
+    outputs = (Port("y", size=1, doc="filtered signal"),)
     params = (
-        Param("num", "vector", doc="numerator coefficients, descending powers of s"),
-        Param("den", "vector", doc="denominator coefficients, descending powers of s"),
+        Param("num", kind="vector", doc="numerator coefficients, descending powers of s"),
+        Param("den", kind="vector", doc="denominator coefficients, descending powers of s"),
     )
     sample_time = CONTINUOUS
 

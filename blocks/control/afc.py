@@ -7,9 +7,9 @@ import math
 from cosim.block import BASE, CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
-from blocks.robot.model import ROBOT_PARAMS, RobotModel
+from blocks.robot.model import RobotModel
+from blocks.robot.params import INERTIA_SOURCE, ROBOT_PARAMS, WHEELS
 
-_WHEELS = ("right", "left")
 IN_LOW, IN_HIGH = 0.4, 1.4
 """Bounds of eq 15 on IN, as fractions of diag(M_red)."""
 
@@ -30,42 +30,34 @@ class Afc(Block):
     sample's estimate, optionally low-pass filtered (filter_time_constant T > 0:
     est += (1 - exp(-h/T)) (raw - est)). The estimate starts at 0.
     current_cmd = torque/kt is the current command for a DC motor in current mode.
-
-    Inputs:
-        torque_cmd [2] (N m): torque command of the outer loop (e.g. RAC)
-        torque_meas [2] (N m): measured applied torque (e.g. motor tau)
-        wheel_accel [2] (rad/s^2): measured wheel accelerations
-        inertia [2] (kg m^2): IN diagonal, used when inertia_source = input
-    Outputs:
-        torque [2] (N m): torque_cmd + disturbance_est
-        current_cmd [2] (A): torque / kt
-        disturbance_est [2] (N m): estimated disturbance torque tau_d* (sign: to add)
     """
 
     type_name = "afc"
     inputs = (
-        Port("torque_cmd", 2, "N m", "outer-loop torque command", elements=_WHEELS),
-        Port("torque_meas", 2, "N m", "measured applied torque", elements=_WHEELS),
-        Port("wheel_accel", 2, "rad/s^2", "measured wheel accelerations", elements=_WHEELS),
-        Port("inertia", 2, "kg m^2", "IN diagonal", optional=True, elements=_WHEELS),
+        Port("torque_cmd", size=2, unit="N m", doc="torque command of the outer loop (e.g. RAC)",
+             elements=WHEELS),
+        Port("torque_meas", size=2, unit="N m", doc="measured applied torque (e.g. motor tau)",
+             elements=WHEELS),
+        Port("wheel_accel", size=2, unit="rad/s^2", doc="measured wheel accelerations",
+             elements=WHEELS),
+        Port("inertia", size=2, unit="kg m^2", doc="IN diagonal, used when inertia_source = input",
+             optional=True, elements=WHEELS),
     )
     outputs = (
-        Port("torque", 2, "N m", "compensated torque", elements=_WHEELS),
-        Port("current_cmd", 2, "A", "motor current command", elements=_WHEELS),
-        Port("disturbance_est", 2, "N m", "estimated disturbance", elements=_WHEELS),
+        Port("torque", size=2, unit="N m", doc="torque_cmd + disturbance_est", elements=WHEELS),
+        Port("current_cmd", size=2, unit="A", doc="torque / kt", elements=WHEELS),
+        Port("disturbance_est", size=2, unit="N m",
+             doc="estimated disturbance torque tau_d* (sign: to add)", elements=WHEELS),
     )
     params = (
-        Param("form", "choice", "ideal", "",
-              "ideal: solved algebraic loop; delayed: previous sample's measurements",
+        Param("form", kind="choice", default="ideal",
+              doc="ideal: solved algebraic loop; delayed: previous sample's measurements",
               choices=("ideal", "delayed")),
-        Param("inertia_source", "choice", "model", "", "where IN comes from",
-              choices=("model", "constant", "input")),
-        Param("inertia_value", "vector", [], "kg m^2",
-              "IN diagonal [right, left] for inertia_source constant"),
-        Param("kt", "float", 0.265, "N m/A", "motor torque constant for current_cmd", low=0.0),
-        Param("filter_time_constant", "float", 0.0, "s",
-              "low-pass on the estimate, delayed form only (0 = off)", low=0.0),
-    ) + ROBOT_PARAMS
+        Param("kt", kind="float", default=0.265, unit="N m/A",
+              doc="motor torque constant for current_cmd", low=0.0),
+        Param("filter_time_constant", kind="float", default=0.0, unit="s",
+              doc="low-pass on the estimate, delayed form only (0 = off)", low=0.0),
+    ) + INERTIA_SOURCE + ROBOT_PARAMS
     sample_time = CONTINUOUS
 
     def check(self) -> None:

@@ -6,10 +6,9 @@ import math
 from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
-from blocks.robot.model import ROBOT_PARAMS, RobotModel
+from blocks.robot.model import RobotModel
+from blocks.robot.params import INERTIA_SOURCE, POSE, ROBOT_PARAMS, WHEELS
 
-_POSE = ("x", "y", "phi")
-_WHEELS = ("right", "left")
 _TWO_PI = 2.0 * math.pi
 
 
@@ -31,47 +30,39 @@ class Rac(Block):
     diagonal from inertia_source (model: diag of the reduced inertia M_red; constant: param
     inertia_value; input: the inertia port, e.g. the fuzzy IN). torque_map computed_torque:
     torque = M_red theta_ddot + c(eta) (exact model inverse).
-
-    Inputs:
-        pose_ref [3] (any): reference x [m], y [m], phi [rad]
-        vel_ref [3] (any): reference velocity [m/s, m/s, rad/s]
-        acc_ref [3] (any): reference acceleration [m/s^2, m/s^2, rad/s^2]
-        pose [3] (any): measured or estimated pose
-        velocity [3] (any): measured or estimated velocity
-        inertia [2] (kg m^2): IN diagonal [right, left], used when inertia_source = input
-    Outputs:
-        wheel_accel_cmd [2] (rad/s^2): commanded wheel accelerations [right, left]
-        torque [2] (N m): torque command [right, left]
-        error [3] (any): pose_ref - pose: e_x [m], e_y [m], e_phi [rad]
     """
 
     type_name = "rac"
     inputs = (
-        Port("pose_ref", 3, None, "reference pose", elements=_POSE),
-        Port("vel_ref", 3, None, "reference velocity", elements=_POSE),
-        Port("acc_ref", 3, None, "reference acceleration", elements=_POSE),
-        Port("pose", 3, None, "pose", elements=_POSE),
-        Port("velocity", 3, None, "velocity", elements=_POSE),
-        Port("inertia", 2, "kg m^2", "IN diagonal", optional=True, elements=_WHEELS),
+        Port("pose_ref", size=3, doc="reference x [m], y [m], phi [rad]", elements=POSE),
+        Port("vel_ref", size=3, doc="reference velocity [m/s, m/s, rad/s]", elements=POSE),
+        Port("acc_ref", size=3, doc="reference acceleration [m/s^2, m/s^2, rad/s^2]",
+             elements=POSE),
+        Port("pose", size=3, doc="measured or estimated pose", elements=POSE),
+        Port("velocity", size=3, doc="measured or estimated velocity", elements=POSE),
+        Port("inertia", size=2, unit="kg m^2",
+             doc="IN diagonal [right, left], used when inertia_source = input", optional=True,
+             elements=WHEELS),
     )
     outputs = (
-        Port("wheel_accel_cmd", 2, "rad/s^2", "wheel acceleration command", elements=_WHEELS),
-        Port("torque", 2, "N m", "torque command", elements=_WHEELS),
-        Port("error", 3, None, "tracking error", elements=("e_x", "e_y", "e_phi")),
+        Port("wheel_accel_cmd", size=2, unit="rad/s^2",
+             doc="commanded wheel accelerations [right, left]", elements=WHEELS),
+        Port("torque", size=2, unit="N m", doc="torque command [right, left]", elements=WHEELS),
+        Port("error", size=3, doc="pose_ref - pose: e_x [m], e_y [m], e_phi [rad]",
+             elements=("e_x", "e_y", "e_phi")),
     )
     params = (
-        Param("kp", "vector", [2.0, 2.0, 2.0], "1/s^2", "K_p per axis [x, y, phi]", size=3),
-        Param("kd", "vector", [1.0, 1.0, 1.0], "1/s", "K_d per axis [x, y, phi]", size=3),
-        Param("mapping", "choice", "lookahead", "", "how the errors become wheel accelerations",
+        Param("kp", kind="vector", default=[2.0, 2.0, 2.0], unit="1/s^2",
+              doc="K_p per axis [x, y, phi]", size=3),
+        Param("kd", kind="vector", default=[1.0, 1.0, 1.0], unit="1/s",
+              doc="K_d per axis [x, y, phi]", size=3),
+        Param("mapping", kind="choice", default="lookahead",
+              doc="how the errors become wheel accelerations",
               choices=("lookahead", "pseudo_inverse")),
-        Param("torque_map", "choice", "inertia", "",
-              "inertia: IN theta_ddot (paper); computed_torque: M_red theta_ddot + c(eta)",
+        Param("torque_map", kind="choice", default="inertia",
+              doc="inertia: IN theta_ddot (paper); computed_torque: M_red theta_ddot + c(eta)",
               choices=("inertia", "computed_torque")),
-        Param("inertia_source", "choice", "model", "", "where IN comes from",
-              choices=("model", "constant", "input")),
-        Param("inertia_value", "vector", [], "kg m^2",
-              "IN diagonal [right, left] for inertia_source constant"),
-    ) + ROBOT_PARAMS
+    ) + INERTIA_SOURCE + ROBOT_PARAMS
     sample_time = CONTINUOUS
 
     def check(self) -> None:

@@ -11,22 +11,19 @@ class DiscreteStateSpace(LinearSystem, Block):
     """A discrete-time linear system x[k+1] = A x[k] + B u[k], y[k] = C x[k] + D u[k].
 
     x[0] = x0. The input is feedthrough only if D has a non-zero entry.
-
-    Inputs:
-        u [*] (any): input vector (one element per column of B)
-    Outputs:
-        y [*] (any): output vector (one element per row of C)
     """
 
     type_name = "discrete_state_space"
-    inputs = (Port("u", INHERIT, None, "input vector"),)
-    outputs = (Port("y", INHERIT, None, "output vector"),)
+    inputs = (Port("u", size=INHERIT, doc="input vector (one element per column of B)"),)
+    outputs = (Port("y", size=INHERIT, doc="output vector (one element per row of C)"),)
     params = (
-        Param("A", "matrix", doc="state matrix, n x n (list of rows)"),
-        Param("B", "matrix", doc="input matrix, n x m"),
-        Param("C", "matrix", doc="output matrix, p x n"),
-        Param("D", "matrix", [], "", "feedthrough matrix, p x m ([] for zeros)"),
-        Param("x0", "vector", [], "", "initial state, n values ([] for zeros)"),
+        Param("A", kind="matrix", doc="state matrix, n x n (list of rows)"),
+        Param("B", kind="matrix", doc="input matrix, n x m"),
+        Param("C", kind="matrix", doc="output matrix, p x n"),
+        Param("D", kind="matrix", default=[],
+              doc="feedthrough matrix, p x m ([] for zeros)"),
+        Param("x0", kind="vector", default=[],
+              doc="initial state, n values ([] for zeros)"),
     )
     sample_time = BASE
 

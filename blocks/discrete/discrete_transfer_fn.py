@@ -15,19 +15,14 @@ class DiscreteTransferFn(DiscreteStateSpace):
     powers of z (num [1], den [1, -0.5] is 1 / (z - 0.5)); proper only (q <= n). Realised
     as controllable canonical state space (scipy.signal.tf2ss); the input is feedthrough
     only if the function is biproper (q = n).
-
-    Inputs:
-        u [1] (any): input signal
-    Outputs:
-        y [1] (any): filtered signal
     """
 
     type_name = "discrete_transfer_fn"
-    inputs = (Port("u", 1, None, "input signal"),)
-    outputs = (Port("y", 1, None, "filtered signal"),)
+    inputs = (Port("u", size=1, doc="input signal"),)
+    outputs = (Port("y", size=1, doc="filtered signal"),)
     params = (
-        Param("num", "vector", doc="numerator coefficients, descending powers of z"),
-        Param("den", "vector", doc="denominator coefficients, descending powers of z"),
+        Param("num", kind="vector", doc="numerator coefficients, descending powers of z"),
+        Param("den", kind="vector", doc="denominator coefficients, descending powers of z"),
     )
     sample_time = BASE
 

@@ -10,16 +10,11 @@ class ZeroOrderHold(Block):
     y(t) = u(t_k) for t_k <= t < t_k + period (the engine holds a discrete block's outputs
     between its hits; give the diagram block a sample time to sample slower than the base
     step).
-
-    Inputs:
-        u [*] (any): signal to sample
-    Outputs:
-        y [*] (any): the sampled and held signal
     """
 
     type_name = "zero_order_hold"
-    inputs = (Port("u", INHERIT, None, "signal to sample"),)
-    outputs = (Port("y", INHERIT, None, "the sampled and held signal", like="u"),)
+    inputs = (Port("u", size=INHERIT, doc="signal to sample"),)
+    outputs = (Port("y", size=INHERIT, doc="the sampled and held signal", like="u"),)
     sample_time = BASE
 
     def output(self, t: float) -> None:

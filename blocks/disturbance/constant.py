@@ -2,21 +2,18 @@
 from __future__ import annotations
 
 from cosim.block import CONTINUOUS, Block, Param, Port
-
-_WHEELS = ("right", "left")
+from blocks.robot.params import WHEELS
 
 
 class ConstantTorque(Block):
-    """Constant wheel disturbance: torque = value (the paper's first case: 0.1 N m each).
-
-    Outputs:
-        torque [2] (N m): disturbance torques [right, left]
-    """
+    """Constant wheel disturbance: torque = value (the paper's first case: 0.1 N m each)."""
 
     type_name = "constant_torque"
-    outputs = (Port("torque", 2, "N m", "disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
+                    elements=WHEELS),)
     params = (
-        Param("value", "vector", [0.1, 0.1], "N m", "torque per wheel [right, left]", size=2),
+        Param("value", kind="vector", default=[0.1, 0.1], unit="N m",
+              doc="torque per wheel [right, left]", size=2),
     )
     sample_time = CONTINUOUS
 

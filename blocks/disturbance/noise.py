@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from cosim.block import BASE, Block, Param, Port
 from cosim.errors import ParameterError
+from blocks.robot.params import WHEELS
 
-_WHEELS = ("right", "left")
 _CHUNK = 4096
 """Samples drawn per call to the generator (amortises numpy's call cost)."""
 
@@ -14,16 +14,15 @@ class TorqueNoise(Block):
 
     Discrete (every base step); samples come from the block's seeded ctx.rng only, so a
     run is reproducible from the diagram seed.
-
-    Outputs:
-        torque [2] (N m): disturbance torques [right, left]
     """
 
     type_name = "torque_noise"
-    outputs = (Port("torque", 2, "N m", "disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
+                    elements=WHEELS),)
     params = (
-        Param("std", "vector", [0.1, 0.1], "N m", "standard deviation per wheel", size=2),
-        Param("mean", "vector", [0.0, 0.0], "N m", "mean per wheel", size=2),
+        Param("std", kind="vector", default=[0.1, 0.1], unit="N m",
+              doc="standard deviation per wheel", size=2),
+        Param("mean", kind="vector", default=[0.0, 0.0], unit="N m", doc="mean per wheel", size=2),
     )
     sample_time = BASE
 

@@ -5,26 +5,24 @@ from bisect import bisect_right
 
 from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
+from blocks.robot.params import WHEELS
 
-_WHEELS = ("right", "left")
 _EPS = 1e-9
 """Tolerance [s] so that a step at t = k h is taken at that step despite float rounding."""
 
 
 class TorqueSteps(Block):
-    """Torque steps: torque = initial for t < times[0], then values[k] for t >= times[k].
-
-    Outputs:
-        torque [2] (N m): disturbance torques [right, left]
-    """
+    """Torque steps: torque = initial for t < times[0], then values[k] for t >= times[k]."""
 
     type_name = "torque_steps"
-    outputs = (Port("torque", 2, "N m", "disturbance torques", elements=_WHEELS),)
+    outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",
+                    elements=WHEELS),)
     params = (
-        Param("times", "vector", [1.0], "s", "step times, increasing"),
-        Param("values", "matrix", [[0.1, 0.1]], "N m",
-              "torque [right, left] from each step time on, one row per time"),
-        Param("initial", "vector", [0.0, 0.0], "N m", "torque before the first step", size=2),
+        Param("times", kind="vector", default=[1.0], unit="s", doc="step times, increasing"),
+        Param("values", kind="matrix", default=[[0.1, 0.1]], unit="N m",
+              doc="torque [right, left] from each step time on, one row per time"),
+        Param("initial", kind="vector", default=[0.0, 0.0], unit="N m",
+              doc="torque before the first step", size=2),
     )
     sample_time = CONTINUOUS
 

@@ -15,21 +15,17 @@ class Lookup1D(Block):
     y = values[j] + (u - breakpoints[j]) * (values[j+1] - values[j])
         / (breakpoints[j+1] - breakpoints[j]),  breakpoints[j] <= u < breakpoints[j+1];
     outside the table: the end values (clip) or the end segments extended (linear).
-
-    Inputs:
-        u [*] (any): where to look up
-    Outputs:
-        y [*] (any): the interpolated values
     """
 
     type_name = "lookup1d"
-    inputs = (Port("u", INHERIT, None, "where to look up"),)
-    outputs = (Port("y", INHERIT, None, "the interpolated values", like="u"),)
+    inputs = (Port("u", size=INHERIT, doc="where to look up"),)
+    outputs = (Port("y", size=INHERIT, doc="the interpolated values", like="u"),)
     params = (
-        Param("breakpoints", "vector", doc="input values of the table, strictly increasing"),
-        Param("values", "vector", doc="output values at the breakpoints"),
-        Param("extrapolation", "choice", "clip", "", "outside the table: clip (hold the "
-              "end values) or linear (extend the end segments)", choices=("clip", "linear")),
+        Param("breakpoints", kind="vector", doc="input values of the table, strictly increasing"),
+        Param("values", kind="vector", doc="output values at the breakpoints"),
+        Param("extrapolation", kind="choice", default="clip", choices=("clip", "linear"),
+              doc="outside the table: clip (hold the end values) or linear (extend the end "
+                  "segments)"),
     )
     sample_time = CONTINUOUS
 

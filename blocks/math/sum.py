@@ -4,7 +4,7 @@ from __future__ import annotations
 from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
 from cosim.errors import ParameterError
 
-from .specialise import accumulate, compile_function, per_element
+from .specialise import ElementMath
 from .vectors import same_sizes
 
 
@@ -13,20 +13,14 @@ class Sum(Block):
 
     y = s_1 u1 + s_2 u2 + ... + s_n un, with s_i = +1 or -1 from the i-th character of
     signs ("+-" gives y = u1 - u2). One input u1..un per sign; shown for the default "++".
-
-    Inputs:
-        u1 [*] (any): first term
-        u2 [*] (any): second term
-    Outputs:
-        y [*] (any): the signed sum
     """
 
     type_name = "sum"
-    inputs = (Port("u1", INHERIT, None, "first term"),
-              Port("u2", INHERIT, None, "second term"))
-    outputs = (Port("y", INHERIT, None, "the signed sum"),)
-    params = (Param("signs", "str", "++", "",
-                    "one + or - per input, e.g. '+-+' for y = u1 - u2 + u3"),)
+    inputs = (Port("u1", size=INHERIT, doc="first term"),
+              Port("u2", size=INHERIT, doc="second term"))
+    outputs = (Port("y", size=INHERIT, doc="the signed sum"),)
+    params = (Param("signs", kind="str", default="++",
+                    doc="one + or - per input, e.g. '+-+' for y = u1 - u2 + u3"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:
@@ -35,7 +29,7 @@ class Sum(Block):
                                  f"{self.signs!r}", "signs", hint="e.g. '+-' for u1 - u2")
 
     def port_specs(self):
-        ins = tuple(Port(f"u{i}", INHERIT, None, f"term {i} (sign {s})")
+        ins = tuple(Port(f"u{i}", size=INHERIT, doc=f"term {i} (sign {s})")
                     for i, s in enumerate(self.signs, 1))
         return ins, self.outputs
 
@@ -44,31 +38,17 @@ class Sum(Block):
                                 "signs")}
 
     def initialize(self, ctx) -> None:
-        self._terms = tuple((1.0 if s == "+" else -1.0, getattr(self, f"u{i}"))
-                            for i, s in enumerate(self.signs, 1))
-        self.output = self._specialised()
-
-    def _specialised(self):
-        env = {"y": self.y}
-        env.update((f"u{i}", getattr(self, f"u{i}")) for i in range(1, len(self.signs) + 1))
-
-        def element(i):  # as the reference: 0.0, then each term added in order
-            terms = ((s, f"u{n}[{i}]") for n, (s, _) in enumerate(self._terms, 1))
-            return [f"y[{i}] = " + accumulate("0.0", terms, env)]
-        return compile_function("sum_output", "t", per_element(len(self.y), element), env,
-                                owner=self)
+        terms = [(1.0 if s == "+" else -1.0, getattr(self, f"u{i}"))
+                 for i, s in enumerate(self.signs, 1)]
+        rows = [[{"s": s, "u": (u, i)} for s, u in terms] for i in range(len(self.y))]
+        self._math = ElementMath(signed, self.y, rows, start=0.0)
+        self.output = self._math.compile("sum_output", owner=self)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        y, terms = self.y, self._terms
-        if len(y) == 1:
-            acc = 0.0
-            for s, u in terms:
-                acc += s * u[0]
-            y[0] = acc
-            return
-        for i in range(len(y)):
-            acc = 0.0
-            for s, u in terms:
-                acc += s * u[i]
-            y[i] = acc
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def signed(s, u):
+    """The math of the sum, per term: s u (s = +1 or -1), added to 0.0 left to right."""
+    return s * u

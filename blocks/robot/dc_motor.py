@@ -7,8 +7,7 @@ from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
 from .presets import MOTOR
-
-_WHEELS = ("right", "left")
+from .params import WHEELS
 
 
 class DcMotor(Block):
@@ -22,37 +21,38 @@ class DcMotor(Block):
     the wheel speed, gear_ratio * omega the motor-shaft speed. kn (eq 28, tau = K_n mu n,
     n in r/min) documents the datasheet's speed-torque line; it does not enter the model.
     Motor contract (same names in the FMU): inputs command, omega; outputs tau, current.
-
-    Inputs:
-        command [2] (any): current command [A] (mode current) or voltage [V] (mode voltage)
-        omega [2] (rad/s): wheel speeds, for the back EMF (read in derivatives only)
-    Outputs:
-        tau [2] (N m): torques at the wheel axes [right, left]
-        current [2] (A): armature currents [right, left]
     """
 
     type_name = "dc_motor"
     inputs = (
-        Port("command", 2, None, "current [A] or voltage [V] command", elements=_WHEELS),
-        Port("omega", 2, "rad/s", "wheel speeds", feedthrough=False, optional=True,
-             elements=_WHEELS),
+        Port("command", size=2,
+             doc="current command [A] (mode current) or voltage [V] (mode voltage)",
+             elements=WHEELS),
+        Port("omega", size=2, unit="rad/s",
+             doc="wheel speeds, for the back EMF (read in derivatives only)", feedthrough=False,
+             optional=True, elements=WHEELS),
     )
     outputs = (
-        Port("tau", 2, "N m", "wheel torques", elements=_WHEELS),
-        Port("current", 2, "A", "armature currents", elements=_WHEELS),
+        Port("tau", size=2, unit="N m", doc="torques at the wheel axes [right, left]",
+             elements=WHEELS),
+        Port("current", size=2, unit="A", doc="armature currents [right, left]", elements=WHEELS),
     )
     params = (
-        Param("mode", "choice", "current", "", "what command is: current [A] or voltage [V]",
-              choices=("current", "voltage")),
-        Param("kt", "float", MOTOR["kt"], "N m/A", "torque constant at the wheel axis (K_t)"),
-        Param("ke", "float", 0.265, "V s/rad", "back-EMF constant at the wheel axis"),
-        Param("R", "float", 1.0, "ohm", "armature resistance"),
-        Param("L", "float", 0.001, "H", "armature inductance (> 0 in voltage mode)"),
-        Param("tau_i", "float", 0.0, "s", "current-loop time constant (0 = ideal source)"),
-        Param("gear_ratio", "float", MOTOR["gear_ratio"], "",
-              "motor-shaft speed / wheel speed (1:30)"),
-        Param("kn", "float", MOTOR["kn"], "N m/(r/min)",
-              "speed-torque constant K_n of eq 28 (documentation only)"),
+        Param("mode", kind="choice", default="current",
+              doc="what command is: current [A] or voltage [V]", choices=("current", "voltage")),
+        Param("kt", kind="float", default=MOTOR["kt"], unit="N m/A",
+              doc="torque constant at the wheel axis (K_t)"),
+        Param("ke", kind="float", default=0.265, unit="V s/rad",
+              doc="back-EMF constant at the wheel axis"),
+        Param("R", kind="float", default=1.0, unit="ohm", doc="armature resistance"),
+        Param("L", kind="float", default=0.001, unit="H",
+              doc="armature inductance (> 0 in voltage mode)"),
+        Param("tau_i", kind="float", default=0.0, unit="s",
+              doc="current-loop time constant (0 = ideal source)"),
+        Param("gear_ratio", kind="float", default=MOTOR["gear_ratio"],
+              doc="motor-shaft speed / wheel speed (1:30)"),
+        Param("kn", kind="float", default=MOTOR["kn"], unit="N m/(r/min)",
+              doc="speed-torque constant K_n of eq 28 (documentation only)"),
     )
     sample_time = CONTINUOUS
     n_states = 2

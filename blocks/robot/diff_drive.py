@@ -6,10 +6,8 @@ import math
 
 from cosim.block import CONTINUOUS, Block, Param, Port
 
-from .model import ROBOT_PARAMS, RobotModel
-
-_POSE = ("x", "y", "phi")
-_WHEELS = ("right", "left")
+from .model import RobotModel
+from .params import BODY_VELOCITY, POSE, POSE0, ROBOT_PARAMS, WHEELS
 
 
 class DiffDrive(Block):
@@ -26,39 +24,35 @@ class DiffDrive(Block):
     wheel_accel is computed in output(t) from the torques at t, so torque and disturbance
     are feedthrough (this closes the ideal AFC loop); accel_output=false removes wheel_accel
     and the feedthrough, so torque -> pose loops are not algebraic.
-
-    Inputs:
-        torque [2] (N m): wheel torques [right, left]
-        disturbance [2] (N m): disturbance torques at the wheels [right, left]
-    Outputs:
-        pose [3] (any): x [m], y [m], phi [rad] of the mass centre
-        velocity [3] (any): x_dot [m/s], y_dot [m/s], phi_dot [rad/s]
-        body_velocity [2] (any): V [m/s], phi_dot [rad/s] (eq 3, 4)
-        wheel_angle [2] (rad): theta [right, left]
-        wheel_speed [2] (rad/s): theta_dot [right, left]
-        wheel_accel [2] (rad/s^2): theta_ddot [right, left] at t (feedthrough of the torques)
     """
 
     type_name = "diff_drive"
     inputs = (
-        Port("torque", 2, "N m", "wheel torques", elements=_WHEELS),
-        Port("disturbance", 2, "N m", "disturbance torques", optional=True,
-             elements=_WHEELS),
+        Port("torque", size=2, unit="N m", doc="wheel torques [right, left]", elements=WHEELS),
+        Port("disturbance", size=2, unit="N m",
+             doc="disturbance torques at the wheels [right, left]", optional=True,
+             elements=WHEELS),
     )
     outputs = (
-        Port("pose", 3, None, "x, y, phi", elements=_POSE, depends=()),
-        Port("velocity", 3, None, "x_dot, y_dot, phi_dot", elements=_POSE, depends=()),
-        Port("body_velocity", 2, None, "V, phi_dot", elements=("V", "phi_dot"), depends=()),
-        Port("wheel_angle", 2, "rad", "wheel angles", elements=_WHEELS, depends=()),
-        Port("wheel_speed", 2, "rad/s", "wheel speeds", elements=_WHEELS, depends=()),
-        Port("wheel_accel", 2, "rad/s^2", "wheel accelerations", elements=_WHEELS),
+        Port("pose", size=3, doc="x [m], y [m], phi [rad] of the mass centre", elements=POSE,
+             depends=()),
+        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE,
+             depends=()),
+        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s] (eq 3, 4)",
+             elements=BODY_VELOCITY, depends=()),
+        Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=WHEELS,
+             depends=()),
+        Port("wheel_speed", size=2, unit="rad/s", doc="theta_dot [right, left]", elements=WHEELS,
+             depends=()),
+        Port("wheel_accel", size=2, unit="rad/s^2",
+             doc="theta_ddot [right, left] at t (feedthrough of the torques)", elements=WHEELS),
     )
     params = ROBOT_PARAMS + (
-        Param("pose0", "vector", [0.0, 0.0, 0.0], "", "initial pose [x m, y m, phi rad]",
-              size=3),
-        Param("wheel_speed0", "vector", [0.0, 0.0], "rad/s", "initial wheel speeds", size=2),
-        Param("accel_output", "bool", True, "",
-              "provide wheel_accel (makes torque and disturbance feedthrough)"),
+        POSE0,
+        Param("wheel_speed0", kind="vector", default=[0.0, 0.0], unit="rad/s",
+              doc="initial wheel speeds", size=2),
+        Param("accel_output", kind="bool", default=True,
+              doc="provide wheel_accel (makes torque and disturbance feedthrough)"),
     )
     sample_time = CONTINUOUS
     n_states = 7

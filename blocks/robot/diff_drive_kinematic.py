@@ -3,13 +3,10 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Port
 from cosim.errors import ParameterError
 
-from .presets import SIMULATION
-
-_POSE = ("x", "y", "phi")
-_WHEELS = ("right", "left")
+from .params import BODY_VELOCITY, HALF_AXLE, OFFSET, POSE, POSE0, WHEELS, WHEEL_RADIUS
 
 
 class DiffDriveKinematic(Block):
@@ -19,30 +16,22 @@ class DiffDriveKinematic(Block):
     [x_dot, y_dot, phi_dot] = J(phi) [wr, wl] (eq 5, 6) for the point (x, y) a distance d
     ahead of the axle. Eq 7 is the forward-Euler step of eq 6; here the engine's solver
     integrates it. States: x, y, phi, theta_r, theta_l.
-
-    Inputs:
-        wheel_speed [2] (rad/s): wheel speeds [right, left]
-    Outputs:
-        pose [3] (any): x [m], y [m], phi [rad]
-        velocity [3] (any): x_dot [m/s], y_dot [m/s], phi_dot [rad/s]
-        body_velocity [2] (any): V [m/s], phi_dot [rad/s]
-        wheel_angle [2] (rad): theta [right, left]
     """
 
     type_name = "diff_drive_kinematic"
-    inputs = (Port("wheel_speed", 2, "rad/s", "wheel speeds", elements=_WHEELS),)
+    inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="wheel speeds [right, left]",
+                   elements=WHEELS),)
     outputs = (
-        Port("pose", 3, None, "x, y, phi", elements=_POSE),
-        Port("velocity", 3, None, "x_dot, y_dot, phi_dot", elements=_POSE),
-        Port("body_velocity", 2, None, "V, phi_dot", elements=("V", "phi_dot")),
-        Port("wheel_angle", 2, "rad", "wheel angles", elements=_WHEELS),
+        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=POSE),
+        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE),
+        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]", elements=BODY_VELOCITY),
+        Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=WHEELS),
     )
     params = (
-        Param("r", "float", SIMULATION["r"], "m", "wheel radius"),
-        Param("b", "float", SIMULATION["b"], "m", "half the distance between the wheels"),
-        Param("d", "float", SIMULATION["d"], "m", "offset of the tracked point ahead of the axle"),
-        Param("pose0", "vector", [0.0, 0.0, 0.0], "", "initial pose [x m, y m, phi rad]",
-              size=3),
+        WHEEL_RADIUS,
+        HALF_AXLE,
+        OFFSET,
+        POSE0,
     )
     sample_time = CONTINUOUS
     n_states = 5

@@ -19,21 +19,7 @@ and  c = (r/2) m_c d [-w^2 + w V/b, -w^2 - w V/b]  with the platform mass m_c = 
 """
 from __future__ import annotations
 
-from cosim.block import Param
 from cosim.errors import ParameterError
-
-from .presets import SIMULATION
-
-ROBOT_PARAMS: tuple[Param, ...] = (
-    Param("r", "float", SIMULATION["r"], "m", "wheel radius"),
-    Param("b", "float", SIMULATION["b"], "m", "half the distance between the wheels"),
-    Param("d", "float", SIMULATION["d"], "m", "offset of the mass centre ahead of the axle"),
-    Param("m", "float", SIMULATION["m"], "kg", "total mass (platform + 2 wheels/motors)"),
-    Param("m_w", "float", SIMULATION["m_w"], "kg", "mass of one wheel with its motor"),
-    Param("I", "float", SIMULATION["I"], "kg m^2", "total yaw inertia about P (eq 12)"),
-    Param("I_w", "float", SIMULATION["I_w"], "kg m^2", "inertia of one wheel about its axle"),
-)
-"""The seven geometry/inertia parameters (defaults: the paper's simulated robot)."""
 
 
 class RobotModel:

@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Port
 
-from .presets import SIMULATION
-
-_POSE = ("x", "y", "phi")
+from .params import BODY_VELOCITY, OFFSET, POSE
 
 
 class WorldVelocity(Block):
@@ -16,20 +15,14 @@ class WorldVelocity(Block):
     x_dot = V cos(phi) - d phi_dot sin(phi), y_dot = V sin(phi) + d phi_dot cos(phi),
     phi_dot = phi_dot: turns measured body velocities (e.g. odometry's [V, phi_dot]) and a
     heading (e.g. the Kalman filter's) into the velocity input of the RAC block.
-
-    Inputs:
-        body_velocity [2] (any): V [m/s], phi_dot [rad/s]
-        pose [3] (any): x, y, phi (only phi is used)
-    Outputs:
-        velocity [3] (any): x_dot, y_dot, phi_dot
     """
 
     type_name = "world_velocity"
-    inputs = (Port("body_velocity", 2, None, "V [m/s], phi_dot [rad/s]", elements=("V", "phi_dot")),
-              Port("pose", 3, None, "x, y, phi (only phi is used)", elements=_POSE))
-    outputs = (Port("velocity", 3, None, "x_dot, y_dot, phi_dot", elements=_POSE),)
-    params = (Param("d", "float", SIMULATION["d"], "m", "offset of the point ahead of the axle",
-                    low=0.0),)
+    inputs = (Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]",
+                   elements=BODY_VELOCITY),
+              Port("pose", size=3, doc="x, y, phi (only phi is used)", elements=POSE))
+    outputs = (Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=POSE),)
+    params = (replace(OFFSET, low=0.0),)
     sample_time = CONTINUOUS
 
     def output(self, t: float) -> None:

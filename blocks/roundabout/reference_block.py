@@ -30,62 +30,63 @@ class RoundaboutReference(Trajectory):
     initialize publishes at t = 0 (publish: true): /map (foxglove.Grid), /map/obstacles,
     /map/directions, /plan/path, /plan/beams (foxglove.SceneUpdate), /plan/poses
     (foxglove.PosesInFrame), and logs the plan statistics.
-
-    Inputs:
-    Outputs:
-        pose [3] (any): x [m], y [m], phi [rad]
-        velocity [3] (any): x_dot [m/s], y_dot [m/s], phi_dot [rad/s]
-        accel [3] (any): x_ddot [m/s^2], y_ddot [m/s^2], phi_ddot [rad/s^2]
     """
 
     type_name = "roundabout_reference"
     params = (
-        Param("traffic", "choice", "left", "", "left: clockwise, drive on the left "
-              "(Malaysia, the paper); right: counter-clockwise", choices=("left", "right")),
-        Param("island_radius", "float", 3.5, "m", "radius of the central island"),
-        Param("n_lanes", "int", 2, "", "circulating lanes"),
-        Param("lane_width", "float", 2.0, "m", "width of every lane"),
-        Param("outer_radius", "float", 0.0, "m",
-              "outer radius of the ring (0 = island_radius + n_lanes lane_width)"),
-        Param("arm_angles", "vector", [0.0, 90.0, 180.0, 270.0], "deg",
-              "directions of the approach arms"),
-        Param("entry_lanes", "int", 1, "", "entry lanes per arm"),
-        Param("exit_lanes", "int", 1, "", "exit lanes per arm"),
-        Param("arm_length", "float", 7.0, "m", "length of the arms beyond the ring"),
-        Param("center", "vector", [0.0, 0.0], "m", "centre of the island"),
-        Param("obstacles", "any", PAPER_OBSTACLE, "",
-              "'paper' (0.5 m circle on the inner lane half way round), 'none', or a list "
+        Param("traffic", kind="choice", default="left", choices=("left", "right"),
+              doc="left: clockwise, drive on the left (Malaysia, the paper); right: "
+                  "counter-clockwise"),
+        Param("island_radius", kind="float", default=3.5, unit="m",
+              doc="radius of the central island"),
+        Param("n_lanes", kind="int", default=2, doc="circulating lanes"),
+        Param("lane_width", kind="float", default=2.0, unit="m", doc="width of every lane"),
+        Param("outer_radius", kind="float", default=0.0, unit="m",
+              doc="outer radius of the ring (0 = island_radius + n_lanes lane_width)"),
+        Param("arm_angles", kind="vector", default=[0.0, 90.0, 180.0, 270.0], unit="deg",
+              doc="directions of the approach arms"),
+        Param("entry_lanes", kind="int", default=1, doc="entry lanes per arm"),
+        Param("exit_lanes", kind="int", default=1, doc="exit lanes per arm"),
+        Param("arm_length", kind="float", default=7.0, unit="m",
+              doc="length of the arms beyond the ring"),
+        Param("center", kind="vector", default=[0.0, 0.0], unit="m", doc="centre of the island"),
+        Param("obstacles", kind="any", default=PAPER_OBSTACLE,
+              doc="'paper' (0.5 m circle on the inner lane half way round), 'none', or a list "
               "of 'circle:x,y,r' / 'rect:x,y,w,h[,deg]' / mappings"),
-        Param("cell_size", "float", 0.05, "m", "grid cell size"),
-        Param("map_file", "str", "", "",
-              "PNG (dark = occupied) or CSV occupancy grid, first row north ('' = none)"),
-        Param("map_origin", "vector", [], "m",
-              "south-west corner of map_file (default: the parametric map's corner)"),
-        Param("map_threshold", "float", 0.5, "", "CSV values >= this are occupied"),
-        Param("map_rules", "choice", "params", "",
-              "lane/direction rules of a map file: from the parameters, or none",
+        Param("cell_size", kind="float", default=0.05, unit="m", doc="grid cell size"),
+        Param("map_file", kind="str", default="",
+              doc="PNG (dark = occupied) or CSV occupancy grid, first row north ('' = none)"),
+        Param("map_origin", kind="vector", default=[], unit="m",
+              doc="south-west corner of map_file (default: the parametric map's corner)"),
+        Param("map_threshold", kind="float", default=0.5,
+              doc="CSV values >= this are occupied"),
+        Param("map_rules", kind="choice", default="params",
+              doc="lane/direction rules of a map file: from the parameters, or none",
               choices=("params", "none")),
-        Param("start", "vector", [], "",
-              "start pose [x m, y m, heading rad] ([] = the entry lane of entry_arm)"),
-        Param("entry_arm", "int", 0, "", "arm of the default start"),
-        Param("goal", "vector", [], "m", "goal [x, y] ([] = the exit lane of exit_arm)"),
-        Param("exit_arm", "int", -1, "",
-              "arm to leave by when no goal is given (-1 = the next arm after the start's)"),
-        Param("turns", "int", 1, "", "extra full turns round the island", low=0),
-        Param("planner", "choice", "ls", "", "laser simulator or A* baseline",
-              choices=PLANNERS),
-        Param("clearance", "float", PlanOptions.clearance, "m",
-              "minimum distance of the path to curbs and obstacles (robot half-track + margin)",
+        Param("start", kind="vector", default=[],
+              doc="start pose [x m, y m, heading rad] ([] = the entry lane of entry_arm)"),
+        Param("entry_arm", kind="int", default=0, doc="arm of the default start"),
+        Param("goal", kind="vector", default=[], unit="m",
+              doc="goal [x, y] ([] = the exit lane of exit_arm)"),
+        Param("exit_arm", kind="int", default=-1,
+              doc="arm to leave by when no goal is given (-1 = the next arm after the start's)"),
+        Param("turns", kind="int", default=1, doc="extra full turns round the island",
+              low=0),
+        Param("planner", kind="choice", default="ls",
+              doc="laser simulator or A* baseline", choices=PLANNERS),
+        Param("clearance", kind="float", default=PlanOptions.clearance, unit="m",
+              doc="minimum distance of the path to curbs and obstacles (robot half-track + margin)",
               low=0.0),
-        Param("planner_options", "any", {}, "",
-              "more planner options (spacing, smoothing, n_beams, beam_length, ...; "
+        Param("planner_options", kind="any", default={},
+              doc="more planner options (spacing, smoothing, n_beams, beam_length, ...; "
               "docs/planner.md)"),
-        Param("speed", "float", 0.5, "m/s", "path speed V", low=0.0),
-        Param("ramp_time", "float", 1.0, "s", "duration of the smooth start/stop (0 = none)",
-              low=0.0),
-        Param("knot_spacing", "float", 0.02, "m", "knot spacing of the arc-length spline",
-              low=1e-4),
-        Param("publish", "bool", True, "", "publish map, plan and beams to the trace at t = 0"),
+        Param("speed", kind="float", default=0.5, unit="m/s", doc="path speed V", low=0.0),
+        Param("ramp_time", kind="float", default=1.0, unit="s",
+              doc="duration of the smooth start/stop (0 = none)", low=0.0),
+        Param("knot_spacing", kind="float", default=0.02, unit="m",
+              doc="knot spacing of the arc-length spline", low=1e-4),
+        Param("publish", kind="bool", default=True,
+              doc="publish map, plan and beams to the trace at t = 0"),
     )
     sample_time = CONTINUOUS
 

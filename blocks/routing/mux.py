@@ -15,25 +15,21 @@ class Mux(Block):
 
     y = [u1, u2, ..., un], input ui having sizes[i-1] elements. One input per entry of
     sizes; shown for the default [1, 1].
-
-    Inputs:
-        u1 [1] (any): first part (sizes[0] elements)
-        u2 [1] (any): second part (sizes[1] elements)
-    Outputs:
-        y [2] (any): the concatenation (sum of sizes elements)
     """
 
     type_name = "mux"
-    inputs = (Port("u1", 1, None, "first part"), Port("u2", 1, None, "second part"))
-    outputs = (Port("y", 2, None, "the concatenation"),)
-    params = (Param("sizes", "vector", [1, 1], "", "size of each input, e.g. [3, 2]"),)
+    inputs = (Port("u1", size=1, doc="first part (sizes[0] elements)"),
+              Port("u2", size=1, doc="second part (sizes[1] elements)"))
+    outputs = (Port("y", size=2, doc="the concatenation (sum of sizes elements)"),)
+    params = (Param("sizes", kind="vector", default=[1, 1],
+                    doc="size of each input, e.g. [3, 2]"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:
         self._sizes = count_of(self.sizes, "sizes")
 
     def port_specs(self):
-        ins = tuple(Port(f"u{i}", n, None, f"part {i}")
+        ins = tuple(Port(f"u{i}", size=n, doc=f"part {i}")
                     for i, n in enumerate(self._sizes, 1))
         return ins, (replace(self.outputs[0], size=sum(self._sizes)),)
 

@@ -6,8 +6,8 @@ import math
 from cosim.block import BASE, Block, Param, Port
 
 from .noise import Noise, noise_params
+from blocks.robot.params import WHEELS
 
-_WHEELS = ("right", "left")
 _EDGE_TOL = 1e-9
 """Pulses: an angle within this of an edge counts the edge (floating-point rounding)."""
 
@@ -23,25 +23,23 @@ class Encoder(Block):
     (theta_k - 2 theta_{k-1} + theta_{k-2}) / T^2: the acceleration at t - T, one sample
     late by construction (exact for a constant acceleration). Speed reads 0 until one
     earlier sample exists, accel until two do. Noise is drawn from ctx.rng one sample ahead.
-
-    Inputs:
-        wheel_angle [2] (rad): true wheel angles [right, left]
-    Outputs:
-        angle [2] (rad): measured (quantised) wheel angles
-        speed [2] (rad/s): wheel speeds from the pulse difference over one period (eq 29)
-        accel [2] (rad/s^2): wheel accelerations from the second difference (eq 30)
     """
 
     type_name = "encoder"
-    inputs = (Port("wheel_angle", 2, "rad", "true wheel angles", elements=_WHEELS),)
+    inputs = (Port("wheel_angle", size=2, unit="rad", doc="true wheel angles [right, left]",
+                   elements=WHEELS),)
     outputs = (
-        Port("angle", 2, "rad", "measured wheel angles", elements=_WHEELS),
-        Port("speed", 2, "rad/s", "wheel speeds (eq 29)", elements=_WHEELS),
-        Port("accel", 2, "rad/s^2", "wheel accelerations (eq 30)", elements=_WHEELS),
+        Port("angle", size=2, unit="rad", doc="measured (quantised) wheel angles",
+             elements=WHEELS),
+        Port("speed", size=2, unit="rad/s",
+             doc="wheel speeds from the pulse difference over one period (eq 29)",
+             elements=WHEELS),
+        Port("accel", size=2, unit="rad/s^2",
+             doc="wheel accelerations from the second difference (eq 30)", elements=WHEELS),
     )
     params = (
-        Param("pulses_per_rev", "int", 2000, "",
-              "pulses per wheel revolution P_rf (0 = no quantisation)", low=0),
+        Param("pulses_per_rev", kind="int", default=2000,
+              doc="pulses per wheel revolution P_rf (0 = no quantisation)", low=0),
     ) + noise_params(2, "rad", what="the wheel angle before quantisation")
     sample_time = BASE
 

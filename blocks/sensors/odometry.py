@@ -3,12 +3,10 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Port
 from cosim.errors import ParameterError
 
-from blocks.robot.presets import SIMULATION
-
-_POSE = ("x", "y", "phi")
+from blocks.robot.params import BODY_VELOCITY, HALF_AXLE, OFFSET, POSE, POSE0, WHEELS, WHEEL_RADIUS
 
 
 class Odometry(Block):
@@ -21,27 +19,21 @@ class Odometry(Block):
     speed over (t - T, t]), so pose(t) is the pose at t; update(t) commits it. phi is not
     wrapped. No noise of its own: the errors come from the encoders and from r, b, d
     differing from the plant's (the systematic errors of dead reckoning).
-
-    Inputs:
-        wheel_speed [2] (rad/s): measured wheel speeds [right, left]
-    Outputs:
-        pose [3] (any): dead-reckoned x [m], y [m], phi [rad]
-        body_velocity [2] (any): V [m/s], phi_dot [rad/s] (the Kalman filter's input u)
     """
 
     type_name = "odometry"
-    inputs = (Port("wheel_speed", 2, "rad/s", "measured wheel speeds",
-                   elements=("right", "left")),)
+    inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="measured wheel speeds [right, left]",
+                   elements=WHEELS),)
     outputs = (
-        Port("pose", 3, None, "dead-reckoned x, y, phi", elements=_POSE),
-        Port("body_velocity", 2, None, "V, phi_dot", elements=("V", "phi_dot")),
+        Port("pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=POSE),
+        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s] (the Kalman filter's input u)",
+             elements=BODY_VELOCITY),
     )
     params = (
-        Param("r", "float", SIMULATION["r"], "m", "wheel radius assumed by the odometry"),
-        Param("b", "float", SIMULATION["b"], "m", "half the distance between the wheels"),
-        Param("d", "float", SIMULATION["d"], "m", "offset of the tracked point ahead of the axle"),
-        Param("pose0", "vector", [0.0, 0.0, 0.0], "", "initial pose [x m, y m, phi rad]",
-              size=3),
+        WHEEL_RADIUS,
+        HALF_AXLE,
+        OFFSET,
+        POSE0,
     )
     sample_time = BASE
 

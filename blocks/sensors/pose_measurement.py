@@ -5,8 +5,8 @@ import math
 
 from cosim.block import BASE, Block, Param, Port
 from cosim.errors import ParameterError
+from blocks.robot.params import POSE
 
-_POSE = ("x", "y", "phi")
 _TWO_PI = 2.0 * math.pi
 
 
@@ -19,25 +19,20 @@ class PoseMeasurement(Block):
     phi = phi_odo + w_cam / (w_odo + w_cam) * wrap(phi_cam - phi_odo), wrap to (-pi, pi].
     It equals the plain weighted mean while the headings differ by less than pi.
     With heading_weights [1, 0] the camera input may stay unconnected.
-
-    Inputs:
-        lrf_x [1] (m): x measured by the laser range finder
-        odometry_pose [3] (any): dead-reckoned x [m], y [m], phi [rad]
-        camera_pose [3] (any): camera-measured x [m], y [m], phi [rad]
-    Outputs:
-        z [3] (any): measurement x [m], y [m], phi [rad] for kalman_pose
     """
 
     type_name = "pose_measurement"
     inputs = (
-        Port("lrf_x", 1, "m", "x measured by the laser range finder"),
-        Port("odometry_pose", 3, None, "dead-reckoned pose", elements=_POSE),
-        Port("camera_pose", 3, None, "camera-measured pose", optional=True, elements=_POSE),
+        Port("lrf_x", size=1, unit="m", doc="x measured by the laser range finder"),
+        Port("odometry_pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=POSE),
+        Port("camera_pose", size=3, doc="camera-measured x [m], y [m], phi [rad]", optional=True,
+             elements=POSE),
     )
-    outputs = (Port("z", 3, None, "KF measurement x, y, phi", elements=_POSE),)
+    outputs = (Port("z", size=3, doc="measurement x [m], y [m], phi [rad] for kalman_pose",
+                    elements=POSE),)
     params = (
-        Param("heading_weights", "vector", [0.5, 0.5], "",
-              "weights of the [odometry, camera] headings in the fused phi", low=0.0, size=2),
+        Param("heading_weights", kind="vector", default=[0.5, 0.5],
+              doc="weights of the [odometry, camera] headings in the fused phi", low=0.0, size=2),
     )
     sample_time = BASE
 

@@ -8,14 +8,10 @@ class Clock(Block):
     """The simulation time as a signal.
 
     y = t
-
-    Inputs:
-    Outputs:
-        y [1] (s): the current simulation time
     """
 
     type_name = "clock"
-    outputs = (Port("y", 1, "s", "the current simulation time"),)
+    outputs = (Port("y", size=1, unit="s", doc="the current simulation time"),)
     sample_time = CONTINUOUS
 
     def initialize(self, ctx) -> None:

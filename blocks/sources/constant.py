@@ -13,15 +13,12 @@ class Constant(Block):
     """A constant signal.
 
     y = value (a scalar gives a 1-element signal, a list one element per entry).
-
-    Inputs:
-    Outputs:
-        y [value] (any): the constant value
     """
 
     type_name = "constant"
-    outputs = (Port("y", "value", None, "the constant value"),)
-    params = (Param("value", "any", 1.0, "", "the value: a number or a list of numbers"),)
+    outputs = (Port("y", size="value", doc="the constant value"),)
+    params = (Param("value", kind="any", default=1.0,
+                    doc="the value: a number or a list of numbers"),)
     sample_time = CONTINUOUS
 
     def check(self) -> None:

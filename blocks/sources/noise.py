@@ -10,17 +10,14 @@ class WhiteNoise(Block):
 
     y_i ~ N(mean_i, std_i^2), drawn from the block's own generator (seeded from the diagram's
     seed and the block name), so the same diagram and seed give the same samples.
-
-    Inputs:
-    Outputs:
-        y [std] (any): the noise samples
     """
 
     type_name = "white_noise"
-    outputs = (Port("y", "std", None, "the noise samples"),)
+    outputs = (Port("y", size="std", doc="the noise samples"),)
     params = (
-        Param("std", "vector", [1.0], doc="standard deviation per element", low=0.0),
-        Param("mean", "vector", [0.0], doc="mean per element (one value: used for all)"),
+        Param("std", kind="vector", default=[1.0], doc="standard deviation per element", low=0.0),
+        Param("mean", kind="vector", default=[0.0],
+              doc="mean per element (one value: used for all)"),
     )
     sample_time = BASE
 
