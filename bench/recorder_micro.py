@@ -23,7 +23,7 @@ import resource
 import tempfile
 import time
 
-from cosim.recorder import ChannelSpec, Recorder
+from cosim.recording import Channel, Recorder
 
 STEP_NS = 1_000_000
 
@@ -35,16 +35,16 @@ def make_specs(n_channels: int):
         kind = i % 4
         if kind == 0:
             b = [0.0, 0.0, 0.0]
-            specs.append(ChannelSpec(f"/b{i}/pose", [b], ["x", "y", "phi"], ["m", "m", "rad"]))
+            specs.append(Channel(f"/b{i}/pose", [b], ["x", "y", "phi"], ["m", "m", "rad"]))
         elif kind == 1:
             b = [0.0]
-            specs.append(ChannelSpec(f"/b{i}/u", [b], units="V"))
+            specs.append(Channel(f"/b{i}/u", [b], units="V"))
         elif kind == 2:
             b = [0.0, 0.0]
-            specs.append(ChannelSpec(f"/b{i}/torque", [b], units="N m"))
+            specs.append(Channel(f"/b{i}/torque", [b], units="N m"))
         else:
             b = [0.0, 0.0, 0.0]
-            specs.append(ChannelSpec(f"/b{i}/pose3d", [b], kind="pose2d"))
+            specs.append(Channel(f"/b{i}/pose3d", [b], kind="pose2d"))
         bufs.append(b)
     return bufs, specs
 

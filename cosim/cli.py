@@ -194,13 +194,13 @@ def cmd_schema(args) -> int:
 
 
 def cmd_trace_info(args) -> int:
-    from .trace import format_info, info
+    from .recording.tools import format_info, info
     print(format_info(info(args.trace)))
     return EXIT_OK
 
 
 def cmd_trace_export(args) -> int:
-    from .trace import export_csv
+    from .recording.tools import export_csv
     out = args.output or str(Path(args.trace).with_suffix(".csv"))
     n = export_csv(args.trace, out, topics=args.topics)
     print(f"wrote {out} ({n['rows']} rows, {n['columns']} columns)")
@@ -208,7 +208,7 @@ def cmd_trace_export(args) -> int:
 
 
 def cmd_trace_recover(args) -> int:
-    from .trace import recover
+    from .recording.recover import recover
     out = args.output or str(Path(args.trace).with_suffix("")) + ".recovered.mcap"
     counts = recover(args.trace, out)
     print(f"wrote {out}: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
@@ -216,7 +216,7 @@ def cmd_trace_recover(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from .compare import compare, format_diffs
+    from .recording.compare import compare, format_diffs
     diffs = compare(args.trace_a, args.trace_b, args.topics)
     print(format_diffs(diffs, args.tolerance))
     if args.tolerance is not None and any(d.max_abs > args.tolerance for d in diffs):

@@ -1,4 +1,4 @@
-"""Running a checked diagram end to end: recorder, progress bar, signals, summary.
+"""Running a checked diagram end to end: channels and recorder, progress bar, summary.
 
 Used by ``cosim run`` and by Python callers (reports, benchmarks). The trace is finished
 whatever happens: normal end, a stop request (Ctrl-C, SIGTERM) or a failed run, in which
@@ -16,7 +16,8 @@ from .diagram import SignalSpec
 from .elaborate import Model
 from .errors import DiagramError, Problem, RunError
 from .master import RunResult, Simulation
-from .recording.signals import resolve_signals, run_metadata
+from .recording.channels import Channel, channels_from_record, run_metadata
+from .recording.recorder import Recorder
 
 
 @dataclass
@@ -57,9 +58,9 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     if trace_path and model.spec.record.enabled:
         if not model.spec.record.signals:
             model.spec.record.signals.append(SignalSpec(None))
-        signals = resolve_signals(model, sim.schedule.out_buffers)
-        rec = open_trace(trace_path, model, signals, process=process)
-        n_channels = len(signals)
+        channels = channels_from_record(model, sim.schedule.out_buffers)
+        rec = open_trace(trace_path, model, channels, process=process)
+        n_channels = len(channels)
         sim.add_recorder(rec)
     bar = _progress_bar(model, progress)
     restore = _install_stop_handlers(sim) if handle_signals else None
@@ -80,21 +81,13 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     return RunSummary(model, result, trace_path if rec else None, n_channels)
 
 
-def open_trace(path: str, model: Model, signals, *, process: bool = True):
-    """A Recorder writing ``signals`` (RecordedSignal) to the MCAP file ``path``."""
-    from .recorder import ChannelSpec, Recorder
+def open_trace(path: str, model: Model, channels: list[Channel], *,
+               process: bool = True) -> Recorder:
+    """A Recorder writing ``channels`` to the MCAP file ``path``, with the run's metadata
+    and the diagram files attached."""
     spec = model.spec
     attachments = [(Path(f).name, "application/yaml", text.encode("utf-8"))
                    for f, text in spec.texts.items()]
-    channels = []
-    for s in signals:
-        o = s.options
-        channels.append(ChannelSpec(
-            s.topic, s.buffers, fields=s.fields, units=s.units, kind=s.kind,
-            frame_id=str(o.get("parent", o.get("frame", "map"))),
-            child_frame_id=str(o.get("child", "base_link")),
-            description=f"{s.block}.{s.port}",
-            metadata={"block": s.block, "port": s.port}))
     try:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         return Recorder(path, channels, int(round(spec.simulation.step * 1e9)),

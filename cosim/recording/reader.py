@@ -1,4 +1,4 @@
-"""The public trace reader: recorded signals, metadata, log entries and raw messages.
+"""The public trace reader: recorded signals, channels, metadata, log entries and messages.
 
 Every tool that looks into a trace (``cosim compare``, CSV export, reports, figures) reads it
 through these functions, so a trace is parsed one way only.
@@ -8,15 +8,15 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
-from typing import IO, Iterable, Iterator
+from typing import Iterable, Iterator
 
 import numpy as np
 import orjson
 from mcap.reader import make_reader
 
 from ..errors import TraceError
+from .records import open_trace_file, summary_reader
 
-MAGIC = b"\x89MCAP0\r\n"
 SIGNAL_SCHEMA_PREFIX = "cosim.signal."
 LOG_TOPIC = "/log"
 
@@ -52,19 +52,17 @@ class LogEntry:
     message: str
 
 
-def open_trace_file(path: str | os.PathLike) -> IO[bytes]:
-    """The trace opened for reading, after checking it exists and starts as MCAP."""
-    path = os.fspath(path)
-    if not os.path.exists(path):
-        raise TraceError(f"{path}: no such file")
-    if os.path.isdir(path):
-        raise TraceError(f"{path}: is a directory, not a trace")
-    f = open(path, "rb")
-    if f.read(len(MAGIC)) != MAGIC:
-        f.close()
-        raise TraceError(f"{path}: not an MCAP file (no MCAP magic at the start)")
-    f.seek(0)
-    return f
+@dataclass(frozen=True)
+class TraceChannel:
+    """One channel as the trace's summary describes it."""
+
+    id: int
+    topic: str
+    schema_name: str
+    schema: dict | None               # the decoded JSON schema (None: not jsonschema)
+    message_encoding: str
+    metadata: dict[str, str]
+    messages: int
 
 
 def read_messages(trace: str | os.PathLike, topics: Iterable[str] | None = None
@@ -84,6 +82,31 @@ def read_messages(trace: str | os.PathLike, topics: Iterable[str] | None = None
                          "try cosim trace recover") from None
     finally:
         f.close()
+
+
+def read_channels(trace: str | os.PathLike) -> list[TraceChannel]:
+    """The trace's channels in id order, from its summary section (TraceError without one)."""
+    path = os.fspath(trace)
+    with open_trace_file(path) as f:
+        found = summary_reader(f)
+        if found is None:
+            raise TraceError(f"{path}: no summary section (the run was cut short?); "
+                             f"run `cosim trace recover {path} OUT` first")
+        summary = found[1]
+        counts = summary.statistics.channel_message_counts
+        out = []
+        for cid in sorted(summary.channels):
+            ch = summary.channels[cid]
+            schema = summary.schemas.get(ch.schema_id)
+            decoded = None
+            if schema is not None and schema.encoding == "jsonschema":
+                try:
+                    decoded = orjson.loads(schema.data)
+                except orjson.JSONDecodeError:
+                    decoded = None
+            out.append(TraceChannel(cid, ch.topic, schema.name if schema else "", decoded,
+                                    ch.message_encoding, dict(ch.metadata), int(counts.get(cid, 0))))
+        return out
 
 
 def read_metadata(trace: str | os.PathLike) -> dict[str, dict[str, str]]:

@@ -1,4 +1,4 @@
-"""The streaming MCAP writer (cosim.mcap_writer), read back with the mcap package."""
+"""The streaming MCAP writer (cosim.recording.mcap_stream), read back with the mcap package."""
 from __future__ import annotations
 
 import io
@@ -14,7 +14,7 @@ from mcap.reader import make_reader
 from mcap.records import Chunk, ChunkIndex, DataEnd, Footer, MessageIndex, SummaryOffset
 from mcap.stream_reader import StreamReader
 
-from cosim.mcap_writer import MAGIC, McapStreamWriter, Tokens
+from cosim.recording.mcap_stream import MAGIC, McapStreamWriter, Tokens
 
 
 def _writer(buf, **kw):

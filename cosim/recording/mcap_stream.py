@@ -17,7 +17,7 @@ File layout (MCAP spec, https://mcap.dev/spec)::
 Schemas and channels are written outside chunks, as soon as they are added. A chunk and its
 message indexes go to the stream in one write, followed by a flush, once the chunk holds
 ``chunk_size`` uncompressed bytes: a file cut anywhere keeps every earlier chunk
-(``cosim.trace.recover`` rebuilds a valid file from them). Memory holds one chunk at a time.
+(``cosim.recording.recover`` rebuilds a valid file from them). Memory holds one chunk at a time.
 CRCs: every chunk (of its uncompressed records), the data section and the summary.
 """
 from __future__ import annotations

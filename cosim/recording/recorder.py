@@ -1,0 +1,182 @@
+"""The Recorder: a run recorded to MCAP, one channel per recorded signal.
+
+The master calls ``rec.capture(k)`` at every recorded step ``k``. ``capture`` is a small
+generated function that appends ``k`` and the current buffer values to one flat list
+(~0.5 us); every ``batch_rows`` rows the list goes to the trace writer
+(:class:`~.writer.TraceWriter`). By default it runs in a writer process (``process=True``,
+:mod:`.writer_process`), so the simulation core is not slowed; ``process=False`` does the same
+work inline (identical bytes). Messages and schemas: :mod:`.encoding`.
+
+Sparse messages: ``rec.publish(...)`` (e.g. a map, once) and ``rec.log(...)`` (``/log``,
+``foxglove.Log``) are sent with the next batch and written in time order among the rows.
+
+If the writer dies, the next batch raises :class:`cosim.errors.RunError`; the complete chunks
+on disk can be read back with ``cosim trace recover``.
+"""
+from __future__ import annotations
+
+import os
+from typing import Any, Mapping, Sequence
+
+import orjson
+
+from .. import foxglove as fg
+from .channels import Channel, plan_capture
+from .encoding import JSON_OPTIONS
+from .writer import TraceWriter
+from .writer_process import WriterProcess
+
+SPARSE_FLUSH = 1000        # pending sparse messages that force a batch
+
+
+class Recorder:
+    """Record a run to an MCAP file at ``path`` (see the module docstring).
+
+    ``channels``: what to record (:class:`Channel`, buffers included); ``step_ns``: time of one step index k in ns; ``metadata``: metadata records
+    ``{name: {key: value}}`` (e.g. ``{"run": {...}}``); ``attachments``: ``(name, media_type,
+    data)`` (e.g. the diagram YAML). Use as a context manager, or call ``finish()`` (and
+    ``close_on_error()`` on error paths).
+    """
+
+    def __init__(self, path: str | os.PathLike, channels: Sequence[Channel], step_ns: int, *,
+                 metadata: Mapping[str, Mapping[str, Any]] | None = None,
+                 attachments: Sequence[tuple[str, str, bytes | str]] = (),
+                 process: bool = True, batch_rows: int = 2000, chunk_size: int = 1 << 20,
+                 level: int = 1, profile: str = "", library: str | None = None):
+        from .. import __version__
+        self.path = os.fspath(path)
+        self.process = bool(process)
+        planned, self._buffers = plan_capture(channels)
+        self._width = 1 + sum(len(b) for b in self._buffers)
+        self._topics = {ch.topic for ch in planned}
+        config = {
+            "step_ns": int(step_ns), "width": self._width, "channels": planned,
+            "chunk_size": int(chunk_size), "level": int(level), "profile": profile,
+            "library": library or f"wmr-cosim/{__version__}",
+            "metadata": {str(n): {str(k): str(v) for k, v in d.items()}
+                         for n, d in (metadata or {}).items()},
+            "attachments": [(n, m, d.encode("utf-8") if isinstance(d, str) else bytes(d))
+                            for n, m, d in attachments],
+        }
+        self.step_ns = int(step_ns)
+        self._flat: list = []
+        self._sparse: list[tuple] = []
+        self._sparse_schemas: dict[str, tuple[str, bool]] = {}   # topic: (schema, has timestamp)
+        self._limit = max(1, int(batch_rows)) * self._width
+        self._done = False
+        self._stats: dict = {}
+        stream = open(self.path, "wb")   # errors (no such directory, permission) surface here
+        try:
+            self._writer: TraceWriter | WriterProcess = (
+                WriterProcess(stream, config, self.path) if self.process
+                else TraceWriter(stream, config))
+        except BaseException:
+            stream.close()
+            raise
+        self.capture = self._make_capture()
+
+    # -- setup
+    def _make_capture(self):
+        names = [f"b{i}" for i in range(len(self._buffers))]
+        args = "".join(f", {n}=_bufs[{i}]" for i, n in enumerate(names))
+        body = "".join(f"    _ext({n})\n" for n in names)
+        src = (f"def capture(k, _app=_flat.append, _ext=_flat.extend, _len=len, _flat=_flat,"
+               f" _lim=_lim, _flush=_flush{args}):\n"
+               f"    _app(k)\n{body}"
+               f"    if _len(_flat) >= _lim:\n        _flush()\n")
+        namespace = {"_flat": self._flat, "_bufs": self._buffers, "_lim": self._limit,
+                     "_flush": self._flush_rows}
+        exec(src, namespace)
+        capture = namespace["capture"]
+        capture.__doc__ = "Record the current buffer values as step k (time k * step_ns)."
+        return capture
+
+    # -- handing over
+    def _flush_rows(self) -> None:
+        if self._done:          # captures after finish() are dropped
+            self._flat.clear()
+            return
+        if not self._flat and not self._sparse:
+            return
+        sparse, self._sparse = self._sparse, []
+        try:
+            self._writer.write_batch(self._flat, sparse)
+        finally:
+            self._flat.clear()
+
+    # -- public API
+    def flush(self) -> None:
+        """Hand the pending rows and sparse messages to the writer now."""
+        if not self._done:
+            self._flush_rows()
+
+    def publish(self, topic: str, schema_name: str, schema: Mapping | None, message: Mapping,
+                t_ns: int) -> None:
+        """Record one sparse message (e.g. a map) at ``t_ns``.
+
+        ``schema`` None: the Foxglove schema ``schema_name`` (cosim.foxglove.SCHEMAS). The
+        message is encoded now (later changes to the dict are not recorded); a ``timestamp``
+        is added when the schema has one and the message lacks it; NaN becomes null.
+        """
+        if self._done:
+            return
+        known = self._sparse_schemas.get(topic)
+        schema_bytes = None
+        if known is None:
+            if topic in self._topics:
+                raise ValueError(f"topic {topic!r} is a recorded signal; publish on another topic")
+            if schema is None:
+                schema = fg.SCHEMAS.get(schema_name)
+                if schema is None:
+                    raise ValueError(f"unknown schema {schema_name!r} for topic {topic!r}: give its "
+                                     f"JSON schema (known: {', '.join(sorted(fg.SCHEMAS))})")
+            problems = fg.parser_problems(schema)
+            if problems:
+                raise ValueError(f"schema {schema_name!r} for topic {topic!r} cannot be read by "
+                                 f"Foxglove: {problems[0]}")
+            schema_bytes = orjson.dumps(schema)
+            known = (schema_name, "timestamp" in schema.get("properties", {}))
+            self._sparse_schemas[topic] = known
+        elif known[0] != schema_name:
+            raise ValueError(f"topic {topic!r} carries {known[0]}, not {schema_name}")
+        if known[1] and "timestamp" not in message:
+            message = {"timestamp": fg.timestamp(t_ns), **message}
+        try:
+            data = orjson.dumps(message, option=JSON_OPTIONS)
+        except TypeError as exc:
+            raise ValueError(f"message on {topic!r} is not JSON-serialisable: {exc}") from None
+        self._sparse.append((int(t_ns), topic, schema_name, schema_bytes, data))
+        if len(self._sparse) >= SPARSE_FLUSH:
+            self._flush_rows()
+
+    def log(self, t_ns: int, level: int | str, name: str, text: str) -> None:
+        """A foxglove.Log message on ``/log``."""
+        self.publish("/log", "foxglove.Log", fg.LOG, fg.log(t_ns, level, text, name), t_ns)
+
+    def finish(self) -> dict:
+        """Flush, write the summary and close. Idempotent; returns counts
+        ``{"messages", "chunks", "topics": {topic: n}}`` (empty if the writer was lost)."""
+        if self._done:
+            return self._stats
+        try:
+            self._flush_rows()
+        finally:
+            self._done = True
+            self._stats = self._writer.finish()
+        return self._stats
+
+    def close_on_error(self) -> None:
+        """Finish as well as possible after an error or Ctrl-C; never raises."""
+        try:
+            self.finish()
+        except Exception:
+            pass
+
+    def __enter__(self) -> "Recorder":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.finish()
+        else:
+            self.close_on_error()
