@@ -3,8 +3,13 @@ from __future__ import annotations
 
 import pytest
 
-from cosim.errors import RunError
-from cosim.recording import Channel, Recorder
+from cosim.diagram import loads
+from cosim.elaborate import elaborate
+from cosim.errors import DiagramError, RunError
+from cosim.master import Simulation
+from cosim.recording import Channel, Recorder, channels_from_record
+from cosim.recording.channels import plan_capture
+from cosim.registry import default_registry
 from trace_helpers import STEP
 
 
@@ -34,3 +39,56 @@ def test_shared_buffers_duplicate_topics_and_bad_values(tmp_path):
     with pytest.raises(RunError, match="numbers"):
         rec.flush()
     rec.finish()
+
+
+def test_plan_capture_gives_columns_fields_and_units():
+    a, b = [1.0, 2.0], [3.0]
+    planned, buffers = plan_capture([Channel("/a", [a], ["x", "y"], "m"),
+                                     Channel("/ab", [a, b], units=["V"], metadata={"n": 1})])
+    assert buffers == [a, b] and buffers[0] is a
+    assert [(c.topic, c.columns, list(c.fields), c.units) for c in planned] == [
+        ("/a", (1, 2), ["x", "y"], ["m", "m"]), ("/ab", (1, 2, 3), ["value"], ["V", "V", "V"])]
+    assert planned[1].buffers == () and planned[1].metadata == {"n": "1"}
+
+
+RECORDED = """
+name: channels-test
+simulation: {step: 0.01, stop_time: 0.05, solver: euler}
+blocks:
+  c: {type: constant, params: {value: [1, 2, 3]}}
+  g: {type: gain, params: {k: 2.0}}
+connections: [c.y -> g.u]
+record:
+  signals:
+    - c.y
+    - {signal: c.y, as: pose2d, frame: world}
+    - {signal: c.y, as: transform2d, parent: odom, child: robot, topic: /tf}
+"""
+
+
+def _model(text):
+    return elaborate(loads(text, "channels-test.yaml"), default_registry())
+
+
+def test_channels_from_a_record_spec():
+    model = _model(RECORDED)
+    sim = Simulation(model)
+    channels = channels_from_record(model, sim.schedule.out_buffers)
+    by_topic = {c.topic: c for c in channels}
+    assert list(by_topic) == ["/c/y", "/c/y/pose2d", "/tf"]
+    y = by_topic["/c/y"]
+    assert y.buffers[0] is sim.buffer("c", "y")
+    assert (y.kind, y.fields, y.description) == ("signal", ["value[0]", "value[1]", "value[2]"], "c.y")
+    assert y.metadata == {"block": "c", "port": "y"}
+    assert (by_topic["/c/y/pose2d"].kind, by_topic["/c/y/pose2d"].frame_id) == ("pose2d", "world")
+    tf = by_topic["/tf"]
+    assert (tf.kind, tf.frame_id, tf.child_frame_id) == ("transform2d", "odom", "robot")
+    model = _model(RECORDED.replace("    - c.y\n", "    - g.nope\n", 1))
+    with pytest.raises(DiagramError, match=r"cannot record g\.nope: no such output"):
+        channels_from_record(model, Simulation(model).schedule.out_buffers)
+
+
+def test_record_all_skips_topics_recorded_already():
+    model = _model(RECORDED.split("record:")[0] + "record: {signals: all}\n")
+    channels = channels_from_record(model, Simulation(model).schedule.out_buffers)
+    assert [c.topic for c in channels] == ["/c/y", "/g/y"]

@@ -5,10 +5,13 @@ import json
 import math
 
 import jsonschema
+import numpy as np
 import pytest
 
 from cosim import foxglove as fg
 from cosim.recording import Channel, Recorder
+from cosim.recording.channels import plan_capture
+from cosim.recording.encoding import ChannelEncoder, time_prefixes
 from trace_helpers import REFERENCE, STEP, read_trace, run_plant, validators
 
 
@@ -70,3 +73,41 @@ def test_structured_channels_validate_against_foxglove_reference(tmp_path):
             jsonschema.validate(msg, refs[schema])
             checked += 1
     assert checked == 2 * 20 + 1
+
+
+def _encoder(channel):
+    return ChannelEncoder(plan_capture([channel])[0][0])
+
+
+def _messages(enc, rows, t_ns):
+    """Encode rows (values only) at t_ns the way the writer does; None: a dropped message."""
+    values = np.array(rows, dtype=np.float64)
+    t_ns = np.array(t_ns, dtype=np.int64)
+    parts, overrides = enc.encode(values, t_ns, time_prefixes(t_ns))
+    out = []
+    for i in range(len(rows)):
+        if overrides and i in overrides:
+            out.append(overrides[i])
+            continue
+        out.append(b"".join(p[i] if isinstance(p, list) else p for p in parts))
+    return [None if m is None else json.loads(m) for m in out]
+
+
+def test_a_nan_sample_leaves_its_field_out():
+    enc = _encoder(Channel("/p", [[0.0, 0.0]], ["a", "b"], ["m", ""]))
+    assert enc.schema_name == "cosim.signal.p"
+    assert enc.schema["properties"]["b"]["description"] == "dimensionless"
+    got = _messages(enc, [[1.0, 2.0], [math.nan, 3.5]], [0, 1_500_000_000])
+    assert got == [{"timestamp": {"sec": 0, "nsec": 0}, "a": 1.0, "b": 2.0},
+                   {"timestamp": {"sec": 1, "nsec": 500_000_000}, "b": 3.5}]
+
+
+def test_vectors_and_poses_with_non_finite_values():
+    vec = _encoder(Channel("/v", [[0.0, 0.0]]))
+    assert _messages(vec, [[1.0, 2.0], [1.0, math.inf]], [0, 1]) == [
+        {"timestamp": {"sec": 0, "nsec": 0}, "value": [1.0, 2.0]},
+        {"timestamp": {"sec": 0, "nsec": 1}}]
+    pose = _encoder(Channel("/q", [[0.0, 0.0, 0.0]], kind="pose2d", frame_id="world"))
+    first, dropped = _messages(pose, [[1.0, 2.0, math.pi], [math.nan, 0.0, 0.0]], [0, 1])
+    assert dropped is None and first["frame_id"] == "world"
+    assert first["pose"]["orientation"]["z"] == pytest.approx(1.0)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import cosim
-from cosim.recording import read_log, read_metadata, read_signals
+from cosim.recording import read_channels, read_log, read_metadata, read_signals
 
 DIAGRAM = """
 name: reader-test
@@ -53,3 +53,12 @@ def test_missing_and_foreign_files_are_trace_errors(tmp_path):
     junk.write_bytes(b"not a trace at all")
     with pytest.raises(cosim.TraceError, match="not an MCAP file"):
         read_signals(junk)
+
+
+def test_channels_from_the_summary(trace):
+    channels = {c.topic: c for c in read_channels(trace)}
+    assert set(channels) >= {"/ramp/y", "/scaled"}
+    scaled = channels["/scaled"]
+    assert scaled.schema_name == "cosim.signal.scaled" and scaled.messages == 51
+    assert scaled.schema["properties"]["value"]["type"] == "number"
+    assert (scaled.metadata["block"], scaled.message_encoding) == ("g", "json")
