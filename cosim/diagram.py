@@ -82,6 +82,8 @@ class LoopPolicy:
 AUTO_STOP_EXTRA = 1.0
 MAX_STEPS = 10**9
 """Most base steps in one run (about 10 h of wall time at 36 us per step)."""
+MAX_STEP = 1e6
+"""Longest base step [s] (about 11.6 days; its nanoseconds stay exact integers)."""
 MAX_PORT_SIZE = 1_000_000
 """Most elements in one port or element selection."""
 MAX_INT = 2**53
@@ -447,7 +449,10 @@ def _parse_simulation(s, W, P) -> SimulationSpec:
     _unknown_keys(s, SIM_KEYS, ("simulation",), W, P, "simulation key")
     if "step" in s:
         v = _number(s["step"], ("simulation", "step"), W, P, "step", positive=True)
-        if v is not None:
+        if v is not None and v > MAX_STEP:
+            P.append(Problem(f"step {v!r} s is longer than {MAX_STEP:g} s",
+                             W("simulation", "step"), hint="steps are seconds, e.g. 0.001"))
+        elif v is not None:
             ns = v * 1e9
             if abs(ns - round(ns)) > 1e-3 * max(1.0, ns) * 1e-6 + 1e-6:
                 P.append(Problem(f"step {v!r} s is not a whole number of nanoseconds",

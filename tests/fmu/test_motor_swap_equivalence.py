@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from cosim.cli import main
-from cosim.compare import compare
+from cosim.recording.compare import compare
 
 ROOT = Path(__file__).resolve().parents[2]
 FMU = ROOT / "diagrams" / "fmu"

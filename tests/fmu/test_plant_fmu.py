@@ -24,7 +24,8 @@ from fmpy.validation import validate_fmu
 
 from blocks.robot.diff_drive import DiffDrive
 from cosim.cli import main
-from cosim.compare import compare, read_signals
+from cosim.recording import read_signals
+from cosim.recording.compare import compare
 from cosim.diagram import load
 from cosim.elaborate import elaborate
 from cosim.errors import DiagramError
@@ -264,7 +265,8 @@ def test_me_plant_matches_python_plant(traces, a, b, samples):
 
 
 def _max_diff(a: Path, b: Path, topic: str, field: str, until: float) -> float:
-    (ta, fa), (tb, fb) = read_signals(a, [topic])[topic], read_signals(b, [topic])[topic]
+    sa, sb = read_signals(a, [topic])[topic], read_signals(b, [topic])[topic]
+    (ta, fa), (tb, fb) = (sa.t_ns, sa.fields), (sb.t_ns, sb.fields)
     n = min(len(ta), len(tb))
     assert (ta[:n] == tb[:n]).all()
     keep = ta[:n] <= until * 1e9

@@ -12,7 +12,7 @@ from wmr_study.metrics import error_stats
 from wmr_study.report import step_table
 from wmr_study.runner import run_jobs, step_jobs
 from cosim.cli import main
-from cosim.trace import export_csv
+from cosim.recording.tools import export_csv
 
 
 def _table(md: str) -> dict[str, list[str]]:
