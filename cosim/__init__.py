@@ -8,7 +8,7 @@ __version__ = "0.1.0"
 from .api import check, load, run
 from .block import BASE, CONTINUOUS, INHERIT, REQUIRED, Block, Param, Port, RunContext
 from .diagram import DiagramSpec
-from .elaborate import Model
+from .model import Model
 from .errors import (BlockError, BuildError, CosimError, DiagramError, FmiCallError,
                      InputError, Location, ParameterError, Problem, RunError, TraceError)
 from .master import RunResult, Simulation

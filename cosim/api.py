@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Sequence, Union
 
 from .diagram import DiagramSpec, load as _load_spec
-from .elaborate import Model, elaborate
+from .elaborate import elaborate
+from .model import Model
 from .registry import Registry
 from .runner import RunSummary, run_diagram
 

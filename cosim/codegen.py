@@ -4,15 +4,16 @@ The interpreted loop (a ``for`` over task tuples and a generic Runge-Kutta over 
 costs more per step than the blocks' own arithmetic in small diagrams. Before the run, the
 master generates one function per diagram: task calls unrolled into direct calls of local
 names, the solver's stages unrolled with explicit element indexing for small state vectors.
-Behaviour is identical to :mod:`cosim.solvers` (tests compare both); the generated source is
-kept on the function as ``__source__`` for inspection.
+The solver's stages come from the method's tableau in :mod:`cosim.solvers` (there is no
+method table here); behaviour is identical to its interpreted stepper (tests compare both).
+The generated source is kept on the function as ``__source__`` for inspection.
 """
 from __future__ import annotations
 
 import math
 from typing import Any, Callable, Sequence
 
-from .solvers import TABLEAUS
+from .solvers import tableau
 
 UNROLL_MAX = 8  # state vectors up to this size get explicit element code
 
@@ -40,47 +41,50 @@ def _calls(src: _Src, tasks: Sequence[Callable], indent: int, tvar: str, prefix:
 
 def _stepper(src: _Src, method: str, states: Sequence[list], derivs: Sequence[Callable],
              minor: Sequence[Callable], indent: int) -> None:
-    """Emit the solver step for t -> t+h (variables t, h in scope)."""
-    c, a, b = TABLEAUS[method]
+    """Emit the solver step for t -> t+h (variables t, h in scope), from the method's
+    :class:`~cosim.solvers.Tableau` (the terms and their order as the interpreter's)."""
+    tab = tableau(method)
     xs = [src.bind(x, "X") for x in states]
     ds = [src.bind(d, "D") for d in derivs]
     sizes = [len(x) for x in states]
-    stages = len(c)
     # keep x0
     for i, (x, n) in enumerate(zip(xs, sizes)):
         if n <= UNROLL_MAX:
             src.emit(indent, ", ".join(f"x{i}_{j}" for j in range(n)) + f"{',' if n == 1 else ''} = {x}")
         else:
             src.emit(indent, f"x{i}_0 = {x}[:]")
-    for s in range(stages):
-        ts = "t" if c[s] == 0.0 else f"t{s}"
+    for s in range(tab.stages):
+        ts = "t" if tab.c[s] == 0.0 else f"t{s}"
         if s:
-            src.emit(indent, f"{ts} = t + {c[s]!r} * h")
+            src.emit(indent, f"{ts} = t + {tab.c[s]!r} * h")
             for i, (x, n) in enumerate(zip(xs, sizes)):
-                terms = [(j, coef) for j, coef in enumerate(a[s]) if coef]
-                if n <= UNROLL_MAX:
-                    for e in range(n):
-                        rhs = " + ".join(f"{coef!r} * k{j}_{i}[{e}]" for j, coef in terms)
-                        src.emit(indent, f"{x}[{e}] = x{i}_{e} + h * ({rhs or '0.0'})")
-                else:
-                    inner = " + ".join(f"{coef!r} * q{j}" for j, coef in terms) or "0.0"
-                    zipped = ", ".join(f"k{j}_{i}" for j, _ in terms)
-                    qs = ", ".join(f"q{j}" for j, _ in terms)
-                    src.emit(indent, f"{x}[:] = [a + h * ({inner}) for a, {qs} in "
-                                     f"zip(x{i}_0, {zipped})]" if terms else f"{x}[:] = x{i}_0")
+                _combine(src, indent, x, i, n, tab.stage_terms(s))
             _calls(src, minor, indent, ts, "M")
         for i, d in enumerate(ds):
             src.emit(indent, f"k{s}_{i} = {d}({ts})")
+    hb = "h"
+    if tab.den != 1.0:
+        hb = "hb"
+        src.emit(indent, f"hb = h / {tab.den!r}")
     for i, (x, n) in enumerate(zip(xs, sizes)):
-        if n <= UNROLL_MAX:
-            for e in range(n):
-                rhs = " + ".join(f"{b[s]!r} * k{s}_{i}[{e}]" for s in range(stages))
-                src.emit(indent, f"{x}[{e}] = x{i}_{e} + h * ({rhs})")
-        else:
-            inner = " + ".join(f"{b[s]!r} * q{s}" for s in range(stages))
-            zipped = ", ".join(f"k{s}_{i}" for s in range(stages))
-            qs = ", ".join(f"q{s}" for s in range(stages))
-            src.emit(indent, f"{x}[:] = [a + h * ({inner}) for a, {qs} in zip(x{i}_0, {zipped})]")
+        _combine(src, indent, x, i, n, tab.final_terms(), hb)
+
+
+def _combine(src: _Src, indent: int, x: str, i: int, n: int,
+             terms: list[tuple[int, float]], h: str = "h") -> None:
+    """Emit ``x = x0 + h * (sum coef * k_j)`` for state list ``x`` (number i, n elements),
+    left to right like the interpreted stepper of :mod:`cosim.solvers`."""
+    if n <= UNROLL_MAX:
+        for e in range(n):
+            rhs = " + ".join(f"{coef!r} * k{j}_{i}[{e}]" for j, coef in terms)
+            src.emit(indent, f"{x}[{e}] = x{i}_{e} + {h} * ({rhs or '0.0'})")
+    elif terms:
+        inner = " + ".join(f"{coef!r} * q{j}" for j, _ in terms)
+        zipped = ", ".join(f"k{j}_{i}" for j, _ in terms)
+        qs = ", ".join(f"q{j}" for j, _ in terms)
+        src.emit(indent, f"{x}[:] = [a + {h} * ({inner}) for a, {qs} in zip(x{i}_0, {zipped})]")
+    else:
+        src.emit(indent, f"{x}[:] = [a + {h} * 0.0 for a in x{i}_0]")
 
 
 def compile_chunk(*, h: float, outputs: Sequence[Sequence[Callable]],

@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from .errors import DiagramError, Location, Problem
+from .solvers import METHODS
 from .yamlsrc import KEY, Marks, load_file, load_text
 
 TOP_KEYS = ("name", "description", "extends", "simulation", "parameters", "blocks",
@@ -28,7 +29,7 @@ LOOP_METHODS = ("newton", "anderson")
 BLOCK_KEYS = ("type", "params", "sample_time", "doc")
 RECORD_KEYS = ("signals", "every", "enabled", "chunk_size")
 SIGNAL_KEYS = ("signal", "as", "topic", "frame", "parent", "child", "fields")
-SOLVERS = ("euler", "rk4", "bs3")
+SOLVERS = tuple(METHODS)  # ("euler", "rk4", "bs3"): the methods cosim.solvers defines
 RECORD_KINDS = ("signal", "pose2d", "transform2d")
 _NAME = r"[A-Za-z_][A-Za-z0-9_]*"
 _END = re.compile(rf"^\s*({_NAME})\.({_NAME})\s*(?:\[\s*([^\]]*)\s*\])?\s*$")

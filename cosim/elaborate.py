@@ -8,62 +8,15 @@ twice, and algebraic loops the diagram does not allow (see :mod:`cosim.graph`).
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass, field
-from typing import Any
 
-from .block import BASE, CONTINUOUS, Block, Port
+from .block import BASE, CONTINUOUS, Block
 from .diagram import ConnectionSpec, DiagramSpec
-from .errors import DiagramError, Location, ParameterError, Problem
-from .yamlsrc import KEY
+from .errors import DiagramError, ParameterError, Problem
 from .graph import Loop, describe_loop, find_loops, loop_allowed
-from .instance import param_by_name
+from .instance import coerce_params, instantiate
+from .model import Model, Node, Wire
 from .registry import Registry, default_registry
-
-
-@dataclass
-class Node:
-    """A block instance with its resolved ports and timing."""
-
-    name: str
-    block: Block
-    type_name: str
-    inputs: dict[str, Port]
-    outputs: dict[str, Port]
-    in_sizes: dict[str, int] = field(default_factory=dict)
-    out_sizes: dict[str, int] = field(default_factory=dict)
-    period: int = 1          # in base steps
-    offset: int = 0          # in base steps
-    continuous: bool = True  # evaluated at solver stages
-    n_states: int = 0
-    where: Location | None = None
-    unresolved: bool = False  # sizes could not be inferred (already reported)
-
-    @property
-    def has_update(self) -> bool:
-        return "update" in vars(self.block) or type(self.block).update is not Block.update
-
-
-@dataclass
-class Wire:
-    """Elements ``src_idx`` of ``src.port`` drive elements ``dst_idx`` of ``dst.port``."""
-
-    src: str
-    src_port: str
-    src_idx: list[int]
-    dst: str
-    dst_port: str
-    dst_idx: list[int]
-    where: Location | None
-    whole: bool = False  # the whole output drives the whole input (aliasing possible)
-
-
-@dataclass
-class Model:
-    spec: DiagramSpec
-    nodes: dict[str, Node]
-    wires: list[Wire]
-    loops: list[Loop]  # allowed algebraic loops
-    n_steps: int = 0
+from .yamlsrc import KEY
 
 
 def elaborate(spec: DiagramSpec, registry: Registry | None = None) -> Model:
@@ -128,8 +81,7 @@ def _make_nodes(spec: DiagramSpec, reg: Registry, P) -> dict[str, Node]:
         if values is None:
             continue
         try:
-            block = cls(name, values)
-            block.check()
+            block = instantiate(cls, name, values)
             ins, outs = block.port_specs()
         except ParameterError as exc:
             where = bs.param_where.get(exc.param) if exc.param else None
@@ -149,42 +101,18 @@ def _param_msg(exc: ParameterError) -> str:
     return f"parameter '{exc.param}' {exc}" if exc.param else str(exc)
 
 
-def _coerce(spec, name, bs, cls, P) -> dict[str, Any] | None:
-    known = param_by_name(cls)
-    values: dict[str, Any] = {}
-    ok = True
-    for k, v in bs.params.items():
-        where = bs.param_where.get(k, bs.where)
-        if k not in known:
-            where = bs.param_where.get((k, KEY), where)
-            close = difflib.get_close_matches(str(k), list(known), n=1)
-            hint = f"did you mean '{close[0]}'?" if close else (
-                f"{bs.type} takes: {', '.join(known) or 'no parameters'}")
-            P.append(Problem(f"unknown parameter {k!r} for block type {bs.type}", where,
-                             block=name, hint=hint))
-            ok = False
-            continue
-        try:
-            values[k] = known[k].coerce(v)
-        except ParameterError as exc:
-            P.append(Problem(f"parameter '{k}' {exc}", where, block=name,
-                             hint=exc.hint or _param_hint(known[k])))
-            ok = False
-    for p in cls.params:
-        if p.required and p.name not in bs.params:
-            P.append(Problem(f"parameter '{p.name}' is required", bs.where, block=name,
-                             hint=f"{p.name}: {p.doc}" if p.doc else None))
-            ok = False
-    return values if ok else None
-
-
-def _param_hint(p) -> str:
-    rng = ""
-    if p.low is not None or p.high is not None:
-        rng = f" in [{'-inf' if p.low is None else f'{p.low:g}'}, " \
-              f"{'inf' if p.high is None else f'{p.high:g}'}]"
-    unit = f" [{p.unit}]" if p.unit else ""
-    return f"{p.name}: {p.describe_type()}{rng}{unit}; {p.doc}".rstrip("; ")
+def _coerce(spec, name, bs, cls, P) -> dict | None:
+    """Typed parameter values, or None after reporting each problem where it is written."""
+    values, problems = coerce_params(cls, bs.params, type_name=bs.type)
+    for prob in problems:
+        if prob.unknown:
+            where = bs.param_where.get((prob.param, KEY), bs.param_where.get(prob.param, bs.where))
+        elif prob.param in bs.params:
+            where = bs.param_where.get(prob.param, bs.where)
+        else:  # a required parameter left out
+            where = bs.where
+        P.append(Problem(prob.message, where, block=name, hint=prob.hint))
+    return None if problems else values
 
 
 def _sample_time(spec: DiagramSpec, node: Node, block: Block, raw, P) -> None:

@@ -1,8 +1,8 @@
 """``cosim explain`` / ``cosim validate --schedule``: execution order and one-step delays."""
 from __future__ import annotations
 
-from .elaborate import Model
-from .schedule import build_schedule, minor_set
+from .model import Model
+from .schedule import compile_plan
 
 
 def _rate(node, h: float) -> str:
@@ -13,12 +13,12 @@ def _rate(node, h: float) -> str:
 
 
 def explain(model: Model) -> str:
-    sch = build_schedule(model)  # order and delays; no block is initialised
+    plan = compile_plan(model)  # order, rates and delays; no block is touched
     h = model.spec.simulation.step
     lines = [f"diagram {model.spec.name}: step {h:g} s, {model.n_steps} steps, solver "
              f"{model.spec.simulation.solver}", "execution order (each major step):"]
     i = 1
-    for unit in sch.order:
+    for unit in plan.order:
         if isinstance(unit, str):
             n = model.nodes[unit]
             lines.append(f"  {i:2d}. {unit} ({n.type_name}; {_rate(n, h)})")
@@ -31,14 +31,15 @@ def explain(model: Model) -> str:
     upd = [n.name for n in model.nodes.values() if n.has_update]
     if upd:
         lines.append("then discrete updates: " + ", ".join(upd))
-    if sch.states:
-        staged = [n for n in model.nodes if n in minor_set(model)]
-        lines.append("then integration of " + ", ".join(f"{n.name} ({len(x)} states)"
-                                                        for n, x in sch.states)
+    states = [n for n in model.nodes.values() if n.n_states]
+    if states:
+        staged = [n for n in model.nodes if n in plan.staged]
+        lines.append("then integration of " + ", ".join(f"{n.name} ({n.n_states} states)"
+                                                        for n in states)
                      + "; re-evaluated at each solver stage: " + ", ".join(staged))
     lines.append("one-step delays and held signals:")
-    if sch.delays:
-        lines.extend(f"  - {d}" for d in sch.delays)
+    if plan.delays:
+        lines.extend(f"  - {d}" for d in plan.delays)
     else:
         lines.append("  none: every signal is used at the time it is computed")
     return "\n".join(lines)

@@ -23,10 +23,10 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from .block import Block
-from .elaborate import Model
 from .errors import BlockError, CosimError, RunError
 from .instance import make_context
-from .schedule import Schedule, build_schedule, build_tasks
+from .model import Model
+from .schedule import Plan, Schedule, allocate, bind_tasks, compile_plan
 from .solvers import make_stepper
 
 CHUNK_STEPS = 2000
@@ -44,7 +44,12 @@ class RunResult:
 
 
 class Simulation:
-    """Runs a checked Model. ``recorders`` receive capture(k) at recorded steps."""
+    """Runs a checked Model. ``recorders`` receive capture(k) at recorded steps.
+
+    Construction runs the schedule's ``compile`` and ``allocate`` phases (so recorders and
+    probes can take the output lists at once); :meth:`initialize` initialises the blocks,
+    then runs the ``bind`` phase and builds the solver (see :mod:`cosim.schedule`).
+    """
 
     def __init__(self, model: Model, recorders: list | None = None, *,
                  record_every: int = 1, generated: bool = True):
@@ -52,7 +57,8 @@ class Simulation:
         self.spec = model.spec
         self.h = model.spec.simulation.step
         self.n_steps = model.n_steps
-        self.schedule: Schedule = build_schedule(model)
+        self.plan: Plan = compile_plan(model)
+        self.schedule: Schedule = allocate(model, self.plan)
         self.recorders = list(recorders or [])
         self.record_every = max(1, int(record_every))
         self.warnings: list[str] = []
@@ -103,6 +109,7 @@ class Simulation:
 
     # -- running ------------------------------------------------------------------------
     def initialize(self) -> None:
+        """Initialise the blocks (producers first), then bind the tasks and the solver."""
         sim = self.spec.simulation
         stop = self.n_steps * self.h
         for node in self._init_order():
@@ -119,7 +126,7 @@ class Simulation:
                 raise RunError(f"initialize left {len(node.block.x)} states, expected "
                                f"{node.n_states} (set self.x[:] = ...)", block=node.name)
         self._check_bindings()
-        build_tasks(self.model, self.schedule)
+        bind_tasks(self.model, self.schedule)
         states = self.schedule.states
         if states:
             minor = self.schedule.minor
@@ -133,7 +140,7 @@ class Simulation:
     def _init_order(self) -> list:
         """Blocks in evaluation order (producers before consumers), then any others."""
         names: list[str] = []
-        for unit in self.schedule.order:
+        for unit in self.plan.order:
             for b in ([unit] if isinstance(unit, str) else unit.blocks):
                 if b not in names:
                     names.append(b)

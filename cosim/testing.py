@@ -5,7 +5,9 @@
 
 Inputs are plain lists the test owns and may change between calls; outputs are allocated
 from the block's resolved sizes; ``initialize`` is called with a RunContext. Logged
-messages are collected in ``b._logged`` as (level, message).
+messages are collected in ``b._logged`` as (level, message). The block is prepared by the
+same functions as in a diagram run (:mod:`cosim.instance`), and :func:`integrate` steps it
+with the engine's own solvers (:mod:`cosim.solvers`).
 """
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from typing import Any
 
 from .block import Block
 from .instance import bind, create, make_context
+from .solvers import RK4_FACTORED, Tableau, make_stepper
 
 
 def harness(cls: type[Block], params: dict[str, Any] | None = None, *,
@@ -28,31 +31,23 @@ def harness(cls: type[Block], params: dict[str, Any] | None = None, *,
             given[p.name] = [p.default] * size
     sizes = block.resolve_sizes({k: len(v) for k, v in given.items()})
     out_lists = {p.name: [0.0] * sizes[p.name] for p in outs}
-    bind(block, given, out_lists)
+    bind(block, given, out_lists, n_states=block.state_count())
     logged: list[tuple[str, str]] = []
     block._logged = logged
     ctx = make_context(step, period if period is not None else step, stop_time, seed, name,
                        log=lambda level, msg: logged.append((level, msg)),
                        publish=lambda *a, **k: None)
-    n = block.state_count()
-    block.x = [0.0] * n
     block.initialize(ctx)
     return block
 
 
-def integrate(block: Block, t0: float, t1: float, h: float) -> None:
-    """Integrate a block's continuous state alone with RK4, inputs held (for unit tests)."""
+def integrate(block: Block, t0: float, t1: float, h: float,
+              method: str | Tableau = RK4_FACTORED) -> None:
+    """Integrate a block's continuous state alone from t0 to t1 in steps of h, inputs held
+    (no minor-step re-evaluation of other blocks), with a solver of :mod:`cosim.solvers`:
+    by default classical RK4 in the factored form C code uses (``RK4_FACTORED``)."""
+    step = make_stepper(method, [block.x], [block.derivatives], lambda t: None)
     t = t0
-    n = round((t1 - t0) / h)
-    for _ in range(n):
-        x0 = list(block.x)
-        k1 = list(block.derivatives(t))
-        block.x[:] = [a + 0.5 * h * b for a, b in zip(x0, k1)]
-        k2 = list(block.derivatives(t + 0.5 * h))
-        block.x[:] = [a + 0.5 * h * b for a, b in zip(x0, k2)]
-        k3 = list(block.derivatives(t + 0.5 * h))
-        block.x[:] = [a + h * b for a, b in zip(x0, k3)]
-        k4 = list(block.derivatives(t + h))
-        block.x[:] = [a + h / 6 * (p + 2 * q + 2 * r + s)
-                      for a, p, q, r, s in zip(x0, k1, k2, k3, k4)]
+    for _ in range(round((t1 - t0) / h)):
+        step(t, h)
         t += h
