@@ -79,7 +79,7 @@ def _combine(src: _Src, indent: int, x: str, i: int, n: int,
             rhs = " + ".join(f"{coef!r} * k{j}_{i}[{e}]" for j, coef in terms)
             src.emit(indent, f"{x}[{e}] = x{i}_{e} + {h} * ({rhs or '0.0'})")
     elif terms:
-        inner = " + ".join(f"{coef!r} * q{j}" for j, _ in terms)
+        inner = " + ".join(f"{coef!r} * q{j}" for j, coef in terms)
         zipped = ", ".join(f"k{j}_{i}" for j, _ in terms)
         qs = ", ".join(f"q{j}" for j, _ in terms)
         src.emit(indent, f"{x}[:] = [a + {h} * ({inner}) for a, {qs} in zip(x{i}_0, {zipped})]")

@@ -63,9 +63,16 @@ def load_file(path: str | Path) -> tuple[Any, Marks, str]:
     return data, marks, text
 
 
+_PLAIN_TAGS = ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq")
+
+
 def _build(node, path: tuple, file: str, marks: Marks, problems: list[Problem],
            cons: SafeConstructor) -> Any:
     marks[path] = _loc(file, node.start_mark)
+    if isinstance(node, (MappingNode, SequenceNode)) and node.tag not in _PLAIN_TAGS:
+        problems.append(Problem(f"YAML tag {node.tag!r} is not allowed", marks[path],
+                                hint="diagrams hold plain data only: remove the tag"))
+        return None
     if isinstance(node, MappingNode):
         try:
             cons.flatten_mapping(node)

@@ -21,8 +21,8 @@ class Doubler(Block):
     """
 
     type_name = "doubler"
-    inputs = (Port("u", 1),)
-    outputs = (Port("y", 1),)
+    inputs = (Port("u", size=1),)
+    outputs = (Port("y", size=1),)
 
     def output(self, t):
         self.y[0] = 2.0 * self.u[0]

@@ -15,7 +15,7 @@ from mcap.reader import make_reader
 
 from cosim.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DEMO = ROOT / "diagrams" / "demo.yaml"
 
 LONG = """

@@ -10,7 +10,7 @@ import yaml
 
 from cosim.schema import diagram_schema
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCHEMA_FILE = ROOT / "docs" / "diagram.schema.json"
 
 

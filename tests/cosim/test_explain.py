@@ -6,7 +6,7 @@ from pathlib import Path
 
 from cosim.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_explain_shows_order_loops_stages_and_delays(capsys):

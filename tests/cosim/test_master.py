@@ -191,7 +191,7 @@ class _Blowup(Block):
         y [1] (any): the value
     """
 
-    outputs = (Port("y", 1),)
+    outputs = (Port("y", size=1),)
 
     def output(self, t):
         self.y[0] = 1.0 / (1.0 - t) if t != 1.0 else math.inf
@@ -206,8 +206,8 @@ class _Raiser(Block):
         y [1] (any): zero
     """
 
-    inputs = (Port("u", 1),)
-    outputs = (Port("y", 1),)
+    inputs = (Port("u", size=1),)
+    outputs = (Port("y", size=1),)
     sample_time = BASE
 
     def output(self, t):
