@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .diagram import SignalSpec
-from .elaborate import Model
+from .model import Model
 from .errors import DiagramError, Problem, RunError
 from .master import RunResult, Simulation
 from .recording.channels import Channel, channels_from_record, run_metadata

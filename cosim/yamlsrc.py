@@ -134,6 +134,9 @@ class _Budget:
         self.left = MAX_VALUES
 
 
+_PLAIN_TAGS = ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq")
+
+
 def _build(node, path: tuple, file: str, marks: Marks, problems: list[Problem],
            cons: SafeConstructor, budget: _Budget) -> Any:
     marks[path] = _loc(file, node.start_mark)
@@ -145,6 +148,10 @@ def _build(node, path: tuple, file: str, marks: Marks, problems: list[Problem],
     if len(path) > MAX_DEPTH:
         raise _TooBig(Problem(f"nesting deeper than {MAX_DEPTH} levels", marks[path],
                               hint="diagrams nest a few levels"))
+    if isinstance(node, (MappingNode, SequenceNode)) and node.tag not in _PLAIN_TAGS:
+        problems.append(Problem(f"YAML tag {node.tag!r} is not allowed", marks[path],
+                                hint="diagrams hold plain data only: remove the tag"))
+        return None
     if isinstance(node, MappingNode):
         try:
             cons.flatten_mapping(node)

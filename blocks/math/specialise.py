@@ -27,7 +27,7 @@ import itertools
 import linecache
 import math
 import textwrap
-from typing import Any, Callable, NamedTuple, Sequence
+from typing import Any, Callable, Sequence
 
 UNROLL = 8
 """Element count up to which element code is unrolled; a loop beyond."""

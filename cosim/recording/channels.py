@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
 from ..diagram import SignalSpec
-from ..elaborate import Model
+from ..model import Model
 from ..errors import DiagramError, Problem
 
 KINDS = ("signal", "pose2d", "transform2d")
