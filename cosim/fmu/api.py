@@ -6,6 +6,21 @@ and exposes the raw ctypes functions (``self.f['fmi2DoStep']`` etc.) that the bl
 per step with preallocated buffers. Set-up calls go through :meth:`FmiInstance.call`,
 which turns a status above Warning into :class:`FmiCallError` ("fmi2ExitInitializationMode
 returned fmi2Error (message the FMU logged)").
+
+The FMI state machine after a failed call (FMI 2.0 section 2.1.5, FMI 3.0 section 2.3.1),
+as :meth:`FmiInstance.free` follows it:
+
+- Discard: terminate and free are allowed (a controlled shutdown);
+- Error: only fmiFreeInstance (or fmiReset) is allowed: no terminate;
+- Fatal: no call at all, to this or any other instance of the same loaded binary (not
+  even free); the component and the callbacks it holds are leaked on purpose (kept
+  alive, so a late logger call cannot hit freed memory) and the library is unloaded.
+
+Logging: the FMU's logger messages go to the block's log (the trace's /log) with their
+status and category, one line each. The FMU is instantiated with logging on (``log``:
+``warnings``, the default, records messages of status Warning or worse; ``debug`` records
+all, ``off`` instantiates with logging off): many FMUs (pythonfmu's among them) log
+nothing, not even the reason for an Error or Fatal, while logging is off.
 """
 from __future__ import annotations
 
@@ -23,6 +38,12 @@ from .model import FmuSpec
 STATUS2 = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
 STATUS3 = ("fmi3OK", "fmi3Warning", "fmi3Discard", "fmi3Error", "fmi3Fatal")
 _LEVELS = ("debug", "warning", "warning", "error", "error", "info")
+
+# Loaded binaries (extraction folder + model identifier) -> live instances, and those an
+# instance returned Fatal for: no FMI call may reach any of their instances again.
+_loaded: dict[str, int] = {}
+_fatal: set[str] = set()
+_leaked: list[Any] = []          # callbacks of components never freed (after Fatal)
 
 # FMU type -> (ctype, getter suffix); setter/getter names are prefix + Get/Set + suffix
 TYPES2 = {"Real": (c_double, "Real"), "Integer": (c_int, "Integer"),
@@ -75,9 +96,11 @@ class FmiInstance:
         self.types = TYPES3 if spec.fmi3 else TYPES2
         self.cs = spec.kind == "cs"
         self.log = log
-        self.messages: deque[str] = deque(maxlen=8)
+        self.messages: deque[tuple[int, str]] = deque(maxlen=8)
+        self._last = {1: "", 3: ""}        # last message of status >= Warning / >= Error
+        self._keep_ok = True               # record messages of status OK (log: debug)
         self.c = None
-        self.fatal = False
+        self.state = "ok"                  # ok | discard | error | fatal (see module doc)
         self.initialized = False
         self._env = next(_env_ids)
         self._keep: list[Any] = []
@@ -98,24 +121,50 @@ class FmiInstance:
             os.chdir(cwd)
         self.f = self.fmu._functions
         self.instance_name = instance_name
+        self.key = f"{pathlib.Path(unzipdir).resolve()}/{spec.model_identifier}"
+        _loaded[self.key] = _loaded.get(self.key, 0) + 1
+
+    @property
+    def fatal(self) -> bool:
+        """True once this instance, or another of the same loaded binary, returned Fatal."""
+        return self.state == "fatal" or self.key in _fatal
 
     # ---- messages -------------------------------------------------------------------
     def _sink(self, status: int, category, message) -> None:
-        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        text = " ".join(_text(message).split())
+        if len(text) > 500:
+            text = text[:497] + "..."
+        cat = _text(category).strip()
+        if status < 1 and not self._keep_ok:
+            return
+        self.messages.append((status, text))
         if status >= 1:
-            self.messages.append(text)
+            self._last[1] = text
+        if status >= 3:
+            self._last[3] = text
         if self.log is not None:
-            self.log(_LEVELS[status] if 0 <= status < len(_LEVELS) else "error", f"FMU: {text}")
+            level = _LEVELS[status] if 0 <= status < len(_LEVELS) else "error"
+            self.log(level, f"FMU {self.status_name(status)}{f' [{cat}]' if cat else ''}: {text}")
 
     def last_message(self) -> str:
-        return self.messages[-1] if self.messages else ""
+        """The FMU's last error-level message (status Error or Fatal), else its last warning."""
+        return self._last[3] or self._last[1]
 
     def status_name(self, status: int) -> str:
         return self.names[status] if 0 <= status < len(self.names) else f"status {status}"
 
+    def mark(self, status: int) -> None:
+        """Record a call's status in the state machine (Discard < Error < Fatal)."""
+        if status >= 4:
+            self.state = "fatal"
+            _fatal.add(self.key)
+        elif status == 3 and self.state != "fatal":
+            self.state = "error"
+        elif status == 2 and self.state == "ok":
+            self.state = "discard"
+
     def error(self, call: str, status: int) -> FmiCallError:
-        if status == 4:
-            self.fatal = True
+        self.mark(status)
         return FmiCallError(call, self.status_name(status), self.last_message(), status)
 
     def raw(self, name: str):
@@ -136,7 +185,10 @@ class FmiInstance:
         return status
 
     # ---- life cycle -------------------------------------------------------------------
-    def instantiate(self, debug_logging: bool = False) -> None:
+    def instantiate(self, log: str = "warnings") -> None:
+        """fmiInstantiate with the logger routed to the block; ``log``: warnings | debug | off."""
+        debug_logging = log != "off"
+        self._keep_ok = log == "debug"
         name = self.instance_name.encode()
         token = (self.spec.md.guid or "").encode()
         folder = pathlib.Path(self.fmu.unzipDirectory)
@@ -179,12 +231,15 @@ class FmiInstance:
         if not self.c:
             raise FmiCallError(call, "NULL", self.last_message())
 
-    def set_values(self, values: list[tuple[Any, list]]) -> None:
-        """Set typed values: [(ModelVariable, [v...])] grouped into one call per type."""
+    def set_values(self, values: list[tuple[Any, list]], per_variable: bool = False) -> None:
+        """Set typed values: [(ModelVariable, [v...])] grouped into one call per type, or
+        one call per variable (``per_variable``)."""
         by_type: dict[str, list] = {}
         for var, vals in values:
             by_type.setdefault(var.type, []).append((var.valueReference, vals))
-        for vtype, items in by_type.items():
+        calls = [(t, [it]) for t, items in by_type.items() for it in items] if per_variable \
+            else list(by_type.items())
+        for vtype, items in calls:
             ctype, suffix = self.types[vtype]
             vrs = (c_uint * len(items))(*[vr for vr, _ in items])
             flat = [x for _, vals in items for x in vals]
@@ -193,7 +248,11 @@ class FmiInstance:
             buf = (ctype * len(flat))(*flat)
             name = f"{self.p}Set{suffix}"
             args = (self.c, vrs, len(items), buf) + ((len(flat),) if self.fmi3 else ())
-            self.call(name, *args)
+            try:
+                self.call(name, *args)
+            except FmiCallError as e:
+                e.multi = len(items) > 1        # for the per-variable retry (block.py)
+                raise
 
     def enter_initialization(self, start_time: float) -> None:
         if self.fmi3:
@@ -238,17 +297,31 @@ class FmiInstance:
                            f"newDiscreteStatesNeeded after {max_iterations} iterations")
 
     def free(self) -> None:
-        """fmiTerminate (unless never initialized or fatal), fmiFreeInstance, unload. Idempotent."""
-        if self.c:
+        """End the instance as the state machine allows (module doc), unload. Idempotent."""
+        c, self.c = self.c, None
+        if c and not self.fatal:
             try:
-                if self.initialized and not self.fatal:
-                    self.f[f"{self.p}Terminate"](self.c)
+                if self.initialized and self.state in ("ok", "discard"):
+                    self.mark(self.f[f"{self.p}Terminate"](c))
             finally:
-                self.f[f"{self.p}FreeInstance"](self.c)
-                self.c = None
-        if getattr(self, "fmu", None) is not None:
+                if not self.fatal:
+                    self.f[f"{self.p}FreeInstance"](c)
+        if c and self.fatal:
+            _leaked.extend(self._keep)
+        self._keep = []
+        fmu, self.fmu = getattr(self, "fmu", None), None
+        if fmu is not None:
             try:
-                self.fmu.freeLibrary()
+                fmu.freeLibrary()
             finally:
-                self.fmu = None
+                _loaded[self.key] -= 1
+                if not _loaded[self.key]:
+                    del _loaded[self.key]
+                    _fatal.discard(self.key)
         _sinks.pop(self._env, None)
+
+
+def _text(value) -> str:
+    if value is None:
+        return ""
+    return value.decode("utf-8", "replace") if isinstance(value, bytes) else str(value)

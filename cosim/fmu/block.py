@@ -12,7 +12,7 @@ from .api import FmiCallError, FmiInstance
 from .events import ModelExchangeEvents
 from .build import BuildError, ensure_built, is_source_folder
 from .model import FmuSpec, inspect_fmu
-from .ports import REAL_TYPES, map_ports, port_hint, resolve_starts
+from .ports import REAL_TYPES, _start_values, map_ports, port_hint, resolve_starts
 
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
 _live: dict[tuple[str, str], int] = {}
@@ -37,7 +37,8 @@ class FmuBlock(ModelExchangeEvents, Block):
     """A Functional Mock-up Unit (FMI 2.0/3.0; co-simulation or model exchange) as a block.
 
     Ports come from the model description (causality input/output), one port per scalar,
-    per FMI 3.0 array, or per vector ``name[1]..name[n]`` (naming rule, 1-based); units from
+    per FMI 3.0 array, or per vector ``name[i]`` over a contiguous index range (naming
+    rule, e.g. 0- or 1-based); units from
     the variables; input feedthrough and each output's ``depends`` (the inputs it reads at
     the same time) from ModelStructure dependencies. Co-simulation
     (kind cs): discrete block (base step or ``period``); output(t) sets the inputs and gets
@@ -46,7 +47,10 @@ class FmuBlock(ModelExchangeEvents, Block):
     derivatives(t) returns getDerivatives; update(t) (once per major step) calls
     completedIntegratorStep and handles time events, state events (sign change of an event
     indicator, located by bisection on the linear state interpolation and logged) and
-    changed discrete inputs. See docs/fmu.md.
+    changed discrete inputs. Input elements no connection drives are never written (the
+    FMU keeps its start values; a ``start:`` for them is written in initialization mode).
+    After Discard/Error/Fatal only the calls FMI allows are made (see api.py). See
+    docs/fmu.md.
 
     Inputs:
     Outputs:
@@ -68,7 +72,12 @@ class FmuBlock(ModelExchangeEvents, Block):
         Param("instance_name", "str", "", doc="FMI instance name (default: the block name)"),
         Param("period", "float", 0.0, unit="s", low=0.0,
               doc="co-simulation communication step (0 = the base step)"),
-        Param("debug_logging", "bool", False, doc="turn on the FMU's debug logging (all messages logged)"),
+        Param("log", "choice", "warnings", choices=("warnings", "debug", "off"),
+              doc="FMU logging into /log: warnings = messages of status warning or worse, "
+                  "debug = all, off = instantiate with logging off"),
+        Param("set_mode", "choice", "multi", choices=("multi", "per_variable"),
+              doc="multi = one fmiSet call per type; per_variable = one value reference "
+                  "per call (for FMUs that mishandle multi-value calls)"),
     )
 
     # ---- before the run ---------------------------------------------------------------
@@ -89,7 +98,9 @@ class FmuBlock(ModelExchangeEvents, Block):
                               self.elements, self.optional)
         self._spec: FmuSpec = spec
         self._in_maps, self._out_maps = ins, outs
-        self._starts = resolve_starts(spec, self.start)
+        starts = resolve_starts(spec, self.start)
+        self._starts = [(v, vals) for v, vals in starts if v.causality != "input"]
+        self._input_starts = [(v, vals) for v, vals in starts if v.causality == "input"]
         self._inputs = tuple(m.port() for m in ins)
         self._outputs = tuple(m.port() for m in outs)
         if spec.kind == "cs":
@@ -156,26 +167,45 @@ class FmuBlock(ModelExchangeEvents, Block):
             self._unzip = unpack.acquire(
                 spec.path, private=bool(spec.interface.canBeInstantiatedOnlyOncePerProcess))
             fmi = self._fmi = FmiInstance(spec, self._unzip, name, ctx.log)
-            fmi.instantiate(self.debug_logging)
-            fmi.set_values(self._starts)
-            t0 = float(ctx.extra.get("start_time", 0.0)) if ctx.extra else 0.0
+            fmi.instantiate(self.log)
+            per = self.set_mode == "per_variable"
+            fmi.set_values(self._starts, per)
+            t0 = self._t0 = float(ctx.extra.get("start_time", 0.0)) if ctx.extra else 0.0
             fmi.enter_initialization(t0)
+            fmi.set_values(self._input_starts, per)
             self._prepare(ctx)
-            self._push_all_inputs()
             fmi.exit_initialization()
             if spec.kind == "me":
                 self._me_start(t0)
             self._pull(t0)
+            self._fresh = True
         except FmiCallError as e:
+            hint = self._setup_hint(e)
+            if getattr(e, "multi", False) and self.set_mode == "multi":
+                hint = self._per_variable_hint() or hint
             self.terminate()
             raise DiagramError(Problem(f"{spec.label}: {e}", block=self.name,
-                                       hint=self._setup_hint(e))) from e
+                                       hint=hint)) from e
         except BlockError as e:            # a value exchange failed while initializing
             self.terminate()
             raise DiagramError(Problem(str(e), block=self.name)) from e
         except ParameterError:
             self.terminate()
             raise
+
+    def _per_variable_hint(self, inputs: list | None = None) -> str | None:
+        """Once, after a multi-value fmiSet call failed at initialization: would the same
+        set-up, one value reference per call, succeed? Tried in a fresh process (after
+        Error or Fatal no further call may reach this FMU here)."""
+        if getattr(self, "_probed", False):
+            return None
+        self._probed = True
+        from .retry import per_variable_works
+
+        ok = per_variable_works(self._spec, self.instance_name or self.name, self._starts,
+                                self._input_starts, inputs or [], getattr(self, "_t0", 0.0))
+        return ("the FMU accepted the same values written one value reference per call: "
+                "add set_mode: per_variable to the block's params") if ok else None
 
     def _setup_hint(self, e: FmiCallError) -> str | None:
         if e.call == "loading":
@@ -191,19 +221,20 @@ class FmuBlock(ModelExchangeEvents, Block):
 
         Everything the per-step path passes is a ctypes object built here once: the
         component as c_void_p, (c_uint * n) value references, (c_double * n) buffers,
-        c_size_t counts, and one c_double whose .value carries the time.
+        c_size_t counts, and one c_double whose .value carries the time. The input calls
+        are built at the first evaluation (:meth:`_bind_inputs`).
         """
         fmi = self._fmi
         p = fmi.p
         self._cv = c_void_p(fmi.c)
         self._tv = c_double(0.0)
-        ins, outs = self._in_maps, self._out_maps
         self._me = self._spec.kind == "me"
-        self._pull_x = self._exchange(outs, get=True)
+        self._pull_x = self._exchange(self._parts(self._out_maps), get=True)
+        self._push_out = self._push_der = self._push_disc = ()
+        self._nft = ()
+        self._disc, self._disc_last = [], []
+        self._undriven: dict[str, list[int]] = {}
         if not self._me:
-            self._push_out = self._exchange(ins, get=False)
-            self._nft = tuple((getattr(self, m.name), list(getattr(self, m.name)))
-                              for m in ins if not m.feedthrough)
             self._do_step = fmi.raw(f"{p}DoStep")
             self._hv = c_double(ctx.period)
             if fmi.fmi3:
@@ -212,13 +243,6 @@ class FmuBlock(ModelExchangeEvents, Block):
             else:
                 self._step_args = (c_int(1),)
         else:
-            cont = [m for m in ins if not m.discrete]
-            self._push_out = self._exchange([m for m in cont if m.feedthrough], get=False)
-            self._nft = ()
-            self._push_der = self._exchange(cont, get=False)
-            self._disc = [m for m in ins if m.discrete]
-            self._push_disc = self._exchange(self._disc, get=False)
-            self._disc_last = [list(getattr(self, m.name)) for m in self._disc]
             nx = self._nx = self.state_count()
             nz = self._nz = int(self._spec.md.numberOfEventIndicators)
             self._nxv, self._nzv = c_size_t(nx), c_size_t(nz)
@@ -242,49 +266,109 @@ class FmuBlock(ModelExchangeEvents, Block):
             self._next_event = None
             self._updates = 0
 
-    def _exchange(self, maps, get: bool) -> tuple:
-        """(raw function, args, buffer, ((port list, start, stop), ...), convert, name) per type."""
+    def _bind_inputs(self) -> None:
+        """First evaluation: input elements still NaN (ports.UNDRIVEN) are driven by no
+        connection. They get their start values in the port list and are never written;
+        the per-step set calls cover the FMU variables holding a driven element."""
+        self._fresh = False
+        given = {id(v): vals for v, vals in self._input_starts}
+        driven: dict[str, list[bool]] = {}
+        for m in self._in_maps:
+            lst = getattr(self, m.name)
+            fill = [float(x) for v in m.variables for x in (given.get(id(v)) or _start_values(v))]
+            idle = [k for k, x in enumerate(lst) if x != x]
+            for k in idle:
+                lst[k] = fill[k]
+            if idle:
+                self._undriven[m.name] = idle
+            driven[m.name] = [k not in idle for k in range(m.size)]
+        per = self.set_mode == "per_variable"
+        ins = [m for m in self._in_maps if any(driven[m.name])]
+        if not self._me:
+            self._push_out = self._exchange(self._parts(ins, driven), False, per)
+            self._nft = tuple((getattr(self, m.name), list(getattr(self, m.name)))
+                              for m in ins if not m.feedthrough)
+        else:
+            cont = [m for m in ins if not m.discrete]
+            self._push_out = self._exchange(self._parts([m for m in cont if m.feedthrough],
+                                                        driven), False, per)
+            self._push_der = self._exchange(self._parts(cont, driven), False, per)
+            self._disc = [m for m in ins if m.discrete]
+            self._push_disc = self._exchange(self._parts(self._disc, driven), False, per)
+            self._disc_last = [list(getattr(self, m.name)) for m in self._disc]
+
+    def _parts(self, maps, driven: dict | None = None) -> list[tuple]:
+        """(type, value reference, port list, offset, count) per FMU variable of ``maps``
+        (only those holding a driven element, if ``driven`` is given)."""
+        out = []
+        for m in maps:
+            lst, off = getattr(self, m.name), 0
+            for v, n in zip(m.variables, m.sizes):
+                if driven is None or any(driven[m.name][off:off + n]):
+                    out.append((m.vtype, v.valueReference, lst, off, n))
+                off += n
+        return out
+
+    def _exchange(self, parts, get: bool, per_variable: bool = False) -> tuple:
+        """Per call: (raw function, args, buffer, ((list, a, b, offset), ...), convert, name).
+
+        One call per type (or per variable with ``per_variable``); a segment copies
+        list[offset:offset + b - a] to buffer[a:b], offset -1 meaning the whole list."""
         fmi = self._fmi
         by_type: dict[str, list] = {}
-        for m in maps:
-            by_type.setdefault(m.vtype, []).append(m)
+        for part in parts:
+            by_type.setdefault(part[0], []).append(part)
+        calls = [[q] for ps in by_type.values() for q in ps] if per_variable \
+            else list(by_type.values())
         out = []
-        for vtype, ms in by_type.items():
+        for ps in calls:
+            vtype = ps[0][0]
             ctype, suffix = fmi.types[vtype]
-            vrs = [v.valueReference for m in ms for v in m.variables]
-            n = sum(m.size for m in ms)
+            vrs = [q[1] for q in ps]
+            n = sum(q[4] for q in ps)
+            segs: list[list] = []
+            b = 0
+            for _, _, lst, off, k in ps:
+                if segs and segs[-1][0] is lst and segs[-1][3] + segs[-1][2] - segs[-1][1] == off:
+                    segs[-1][2] += k
+                else:
+                    segs.append([lst, b, b + k, off])
+                b += k
+            segs_t = tuple((lst, a, e, -1 if off == 0 and e - a == len(lst) else off)
+                           for lst, a, e, off in segs)
             buf = (ctype * n)()
-            segs, b = [], 0
-            for m in ms:
-                segs.append((getattr(self, m.name), b, b + m.size))
-                b += m.size
             name = f"{fmi.p}{'Get' if get else 'Set'}{suffix}"
             args = (self._cv, (c_uint * len(vrs))(*vrs), c_size_t(len(vrs)), buf)
             if fmi.fmi3:
                 args += (c_size_t(n),)
             conv = None if vtype in REAL_TYPES else (float if get else
                                                      (bool if vtype == "Boolean" else _to_int))
-            out.append((fmi.raw(name), args, buf, tuple(segs), conv, name))
+            out.append((fmi.raw(name), args, buf, segs_t, conv, name))
         return tuple(out)
 
-    def _fail(self, call: str, status: int, t: float) -> BlockError:
+    def _fail(self, call: str, status: int, t: float, args: tuple = ()) -> BlockError:
         fmi = self._fmi
         e = fmi.error(call, status)
         tail = f" (FMU says: {e.fmu_message})" if e.fmu_message else ""
+        if args and self.set_mode == "multi" and t == self._t0 and "Set" in call \
+                and args[2].value > 1 and len(args[1]) == len(args[3]):
+            hint = self._per_variable_hint([(call, list(args[1]), list(args[3]))])
+            tail += f" (hint: {hint})" if hint else ""
         return BlockError(f"{self._label}: {call} returned {e.status_name} at t={t:.9g} s{tail}")
 
     def _push(self, exchanges, t: float) -> None:
         for fn, args, buf, segs, conv, name in exchanges:
-            if conv is None:
-                for lst, a, b in segs:
+            for lst, a, b, off in segs:
+                if conv is None and off < 0:
                     buf[a:b] = lst
-            else:
-                for lst, a, b in segs:
+                else:
+                    o = off if off > 0 else 0
                     for k in range(b - a):
-                        buf[a + k] = conv(lst[k])
+                        x = lst[o + k]
+                        buf[a + k] = x if conv is None else conv(x)
             st = fn(*args)
             if st > 1:
-                raise self._fail(name, st, t)
+                raise self._fail(name, st, t, args)
 
     def _pull(self, t: float) -> None:
         for fn, args, buf, segs, conv, name in self._pull_x:
@@ -292,24 +376,17 @@ class FmuBlock(ModelExchangeEvents, Block):
             if st > 1:
                 raise self._fail(name, st, t)
             if conv is None:
-                for lst, a, b in segs:
+                for lst, a, b, _ in segs:
                     lst[:] = buf[a:b]
             else:
-                for lst, a, b in segs:
+                for lst, a, b, _ in segs:
                     lst[:] = [float(v) for v in buf[a:b]]
-
-    def _push_all_inputs(self) -> None:
-        for fn, args, buf, segs, conv, name in self._exchange(self._in_maps, get=False):
-            for lst, a, b in segs:
-                for k in range(b - a):
-                    buf[a + k] = lst[k] if conv is None else conv(lst[k])
-            st = fn(*args)
-            if st > 1:
-                raise self._fmi.error(name, st)
 
     # ---- per step: co-simulation and model exchange ------------------------------------
     def output(self, t: float) -> None:
-        """CS: set the inputs (all), get the outputs. ME: also set time and states first."""
+        """CS: set the driven inputs, get the outputs. ME: also set time and states first."""
+        if self._fresh:
+            self._bind_inputs()
         if self._me:
             self._tv.value = t
             self._set_time(self._cv, self._tv)
@@ -326,6 +403,8 @@ class FmuBlock(ModelExchangeEvents, Block):
     def update(self, t: float) -> None:
         """CS: doStep(t, period), after re-setting the inputs if a non-feedthrough one
         changed since output(t). ME: end-of-step event handling (see _me_update)."""
+        if self._fresh:
+            self._bind_inputs()
         if self._me:
             self._me_update(t)
             return
@@ -343,6 +422,8 @@ class FmuBlock(ModelExchangeEvents, Block):
 
     def derivatives(self, t: float):
         """ME: set time, states (self.x) and inputs; return getDerivatives."""
+        if self._fresh:
+            self._bind_inputs()
         cv = self._cv
         self._tv.value = t
         self._set_time(cv, self._tv)

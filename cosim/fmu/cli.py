@@ -2,6 +2,7 @@
 
     cosim fmu build fmus/dc_motor            # -> fmus/dc_motor/build/dc_motor.fmu (+ -fmi3.fmu)
     cosim fmu info fmus/dc_motor/build/dc_motor.fmu
+    cosim fmu info diagram.yaml [--block motor]   # the diagram's fmu blocks, unconnected inputs
 
 Exit codes: 0 ok, 1 build failure or validation problems, 2 bad input.
 """
@@ -29,8 +30,11 @@ def register(subparsers) -> None:
     b.add_argument("--no-validate", action="store_true", help="skip fmpy validation")
     b.set_defaults(func=cmd_build)
     i = sub.add_parser("info", help="show an FMU's ports, parameters and checks",
-                       description="Show an FMU (or FMU source folder) as the fmu block maps it.")
-    i.add_argument("fmu", help=".fmu file or FMU source folder")
+                       description="Show an FMU (or FMU source folder) as the fmu block maps it; "
+                                   "given a diagram, show its fmu blocks and the inputs it "
+                                   "leaves unconnected.")
+    i.add_argument("fmu", help=".fmu file, FMU source folder, or diagram (.yaml)")
+    i.add_argument("--block", help="with a diagram: only this fmu block")
     i.add_argument("--kind", choices=["auto", "cs", "me"], default="auto")
     i.add_argument("--fmi", choices=["auto", "2", "3"], default="auto",
                    help="variant of a source folder")
@@ -66,6 +70,8 @@ def cmd_build(args: argparse.Namespace) -> int:
 def cmd_info(args: argparse.Namespace) -> int:
     from .block import FmuBlock
 
+    if Path(args.fmu).suffix in (".yaml", ".yml"):
+        return _diagram_info(args)
     block = FmuBlock("info", {"path": args.fmu, "kind": args.kind, "fmi_version": args.fmi})
     try:
         block.check()
@@ -76,8 +82,52 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
-def describe(block) -> str:
-    """A text summary of a checked FmuBlock: FMU facts, ports, parameters."""
+def _diagram_info(args: argparse.Namespace) -> int:
+    from ..api import check
+    from .block import FmuBlock
+
+    try:
+        model = check(args.fmu)
+    except CosimError as e:
+        print(str(e) if str(e).lstrip().startswith(("error", "/", ".")) or ": error:" in str(e)
+              else f"error: {e}")
+        return 2
+    nodes = {n: node for n, node in model.nodes.items() if isinstance(node.block, FmuBlock)}
+    if args.block:
+        if args.block not in nodes:
+            print(f"error: {args.fmu}: no fmu block {args.block!r} (fmu blocks: "
+                  f"{', '.join(nodes) or 'none'})")
+            return 2
+        nodes = {args.block: nodes[args.block]}
+    if not nodes:
+        print(f"{args.fmu}: no fmu blocks")
+    for name, node in nodes.items():
+        print(f"block {name!r}:")
+        print(describe(node.block, unconnected(model, name)))
+    return 0
+
+
+def unconnected(model, block: str) -> dict[str, list[int]]:
+    """Per input port of ``block``, the elements no connection of the diagram drives."""
+    node = model.nodes[block]
+    driven: dict[str, set[int]] = {}
+    for w in model.wires:
+        if w.dst == block:
+            driven.setdefault(w.dst_port, set()).update(w.dst_idx)
+    out = {}
+    for port in node.inputs:
+        size = node.in_sizes.get(port, 1)
+        idle = [k for k in range(size) if k not in driven.get(port, set())]
+        if idle:
+            out[port] = idle
+    return out
+
+
+def describe(block, unconnected: dict[str, list[int]] | None = None) -> str:
+    """A text summary of a checked FmuBlock: FMU facts, ports, parameters, notes; with
+    ``unconnected`` (port -> element indices, from a diagram), which inputs stay unwritten."""
+    from .ports import _start_values, port_groups
+
     spec = block._spec
     md = spec.md
     kinds = [k for k, i in (("cs", md.coSimulation), ("me", md.modelExchange)) if i]
@@ -89,22 +139,40 @@ def describe(block) -> str:
              "  schema: " + (f"{len(spec.schema_problems)} problems: {spec.schema_problems[0]}"
                              if spec.schema_problems else "valid")]
     lines.append("  inputs:")
+    given = {id(v): vals for v, vals in block._input_starts}
     for m in block._in_maps:
-        lines.append(f"    {m.name} [{m.size}] ({_u(m.unit)}) <- {m.fmu_name}"
-                     f"{'' if m.feedthrough else '  (no feedthrough)'}"
-                     f"{'  (discrete)' if m.discrete else ''}")
+        starts = [x for v in m.variables for x in (given.get(id(v)) or _start_values(v))]
+        idle = (unconnected or {}).get(m.name)
+        if not idle:
+            where = ""
+        elif len(idle) == m.size:
+            where = f"  UNCONNECTED: not written, keeps start {_fmt(starts)}"
+        else:
+            where = f"  elements {idle} unconnected: not written"
+        lines.append(f"    {m.name} [{m.size}] ({_u(m.unit)}) <- {m.label}, start "
+                     f"{_fmt(starts)}{'' if m.feedthrough else '  (no feedthrough)'}"
+                     f"{'  (discrete)' if m.discrete else ''}{where}")
     lines.append("  outputs:")
     for m in block._out_maps:
         deps = ("" if m.depends is None else "  (depends on no input)" if not m.depends
                 else f"  (depends on {', '.join(m.depends)})")
-        lines.append(f"    {m.name} [{m.size}] ({_u(m.unit)}) -> {m.fmu_name}{deps}")
+        lines.append(f"    {m.name} [{m.size}] ({_u(m.unit)}) -> {m.label}{deps}")
     params = [v for v in md.modelVariables if v.causality in ("parameter", "structuralParameter")]
     lines.append("  parameters (set with params.start):")
     for v in params:
         unit = v.unit or (v.declaredType.unit if v.declaredType else None)
         lines.append(f"    {v.name} = {v.start} {unit or ''}  {v.type}"
                      + (f"  {v.description}" if v.description else ""))
+    notes = port_groups(spec)[1]
+    if notes:
+        lines.append("  notes:")
+        lines += [f"    {n}" for n in notes]
     return "\n".join(lines)
+
+
+def _fmt(values) -> str:
+    vals = [f"{float(x):g}" for x in values]
+    return vals[0] if len(vals) == 1 else "[" + ", ".join(vals) + "]"
 
 
 def _u(unit):

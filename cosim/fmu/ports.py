@@ -1,11 +1,13 @@
 """From FMU variables to block ports: vector naming rule, renaming, feedthrough, units.
 
-Naming rule: scalar variables ``name[1]``, ``name[2]``, ... ``name[n]`` (1-based, as FMI and
-Modelica write them) form ONE port ``name`` of size n, element k-1 <- ``name[k]``; the
-indices must be exactly 1..n. An FMI 3.0 array variable (fixed ``<Dimension>``) is one port
-of size prod(dimensions). Other names become ports with non-identifier characters replaced
-by ``_`` (``motorR.tau`` -> ``motorR_tau``). Only causality input/output variables of
-numeric or Boolean type are ports.
+Naming rule: scalar variables ``name[i]`` whose indices form one contiguous integer range
+(``name[0]..name[n-1]``, ``name[1]..name[n]``, ...) are ONE port ``name`` of size n, in index
+order; its element names (the recorded fields) are the FMU's variable names. Indices with a
+gap or a duplicate, or elements mixing causality or type, stay scalar ports (``name_3``),
+with a note (:func:`port_groups`). An FMI 3.0 array variable (fixed ``<Dimension>``) is one
+port of size prod(dimensions). Other names become ports with non-identifier characters
+replaced by ``_`` (``motorR.tau`` -> ``motorR_tau``). Only causality input/output variables
+of numeric or Boolean type are ports.
 
 Renaming: ``ports: {tau: "motorR.tau"}`` maps a block port name to an FMU variable or vector
 base name; a list concatenates several (``tau: ["motorR.tau", "motorL.tau"]``).
@@ -15,6 +17,10 @@ variables list in ModelStructure ``dependencies`` (``dependencies=""``: on no in
 attribute, or an output missing from the list: on all inputs); an input port is
 feedthrough when some output depends on it. ``feedthrough: {u: false}`` removes ``u`` from
 every output's dependencies, ``{u: true}`` adds it to every output's.
+
+Inputs: an input port's ``default`` is NaN (:data:`UNDRIVEN`); the engine fills an
+unconnected input with it, so the block sees which elements no connection drives and
+leaves those FMU inputs unwritten (they keep their start values, ``PortMap.starts``).
 
 Units: the variable's unit or its declaredType's, in project notation (``N.m`` -> ``N m``,
 ``m/s2`` -> ``m/s^2``, ``1`` -> dimensionless).
@@ -35,6 +41,9 @@ REAL_TYPES = {"Real", "Float64", "Float32"}
 INT_TYPES = {"Integer", "Enumeration", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32",
              "Int64", "UInt64"}
 PORT_TYPES = REAL_TYPES | INT_TYPES | {"Boolean"}
+UNDRIVEN = float("nan")
+"""Default of every FMU input port: an element still NaN at the first evaluation is driven
+by no connection (see the module doc)."""
 
 
 @dataclass
@@ -46,6 +55,7 @@ class Group:
     vtype: str
     variables: list = field(default_factory=list)
     sizes: list = field(default_factory=list)
+    vector: bool = False          # made by the naming rule from name[i] scalars
 
 
 @dataclass
@@ -63,6 +73,16 @@ class PortMap:
     elements: tuple[str, ...] = ()
     optional: bool = False
     depends: tuple[str, ...] | None = None      # outputs: input ports read at the same time
+
+    @property
+    def label(self) -> str:
+        """The FMU variables, a vector as ``u[0..2]``."""
+        return ", ".join(_group_label(g) for g in self.groups)
+
+    @property
+    def starts(self) -> list[float]:
+        """Per element, the FMU's start value (0.0 where it declares none)."""
+        return [x for v in self.variables for x in _start_values(v)]
 
     @property
     def variables(self) -> list:
@@ -83,12 +103,22 @@ class PortMap:
     def port(self) -> Port:
         vs = self.variables
         desc = (vs[0].description or "") if len(vs) == 1 else ""
-        names = ", ".join(g.fmu_name + (f"[1..{len(g.variables)}]" if len(g.variables) > 1 else "")
-                          for g in self.groups)
-        doc = f"FMU {self.causality} {names}" + (f": {desc}" if desc else "")
-        return Port(self.name, self.size, self.unit, doc, feedthrough=self.feedthrough,
-                    optional=self.optional, default=self.default, elements=self.elements,
+        doc = f"FMU {self.causality} {self.label}" + (f": {desc}" if desc else "")
+        elements = self.elements
+        if not elements and self.size > 1 and all(g.vector for g in self.groups):
+            elements = tuple(v.name for v in vs)       # the FMU's own indices
+        default = UNDRIVEN if self.causality == "input" else self.default
+        return Port(self.name, size=self.size, unit=self.unit, doc=doc,
+                    feedthrough=self.feedthrough, optional=self.optional, default=default,
+                    elements=elements,
                     depends=self.depends if self.causality == "output" else None)
+
+
+def _group_label(g: Group) -> str:
+    if not g.vector:
+        return g.fmu_name
+    first, last = split_name(g.variables[0].name)[1], split_name(g.variables[-1].name)[1]
+    return f"{g.fmu_name}[{first}..{last}]"
 
 
 def split_name(name: str) -> tuple[str, int | None]:
@@ -125,26 +155,34 @@ def _unit_of(v) -> str | None:
     return u
 
 
+def _start_values(v) -> list[float]:
+    """A variable's start value(s) as floats, one per element (0.0 where none parses)."""
+    n = variable_size(v)
+    words = str(v.start).split() if v.start is not None else []
+    out = []
+    for w in words[:n]:
+        try:
+            out.append(float({"true": 1.0, "false": 0.0}.get(w, w)))
+        except ValueError:
+            out.append(0.0)
+    return out + [out[-1] if len(words) == 1 and out else 0.0] * (n - len(out))
+
+
 def _start_float(v) -> float:
-    if v.start is None:
-        return 0.0
-    first = str(v.start).split()[0] if str(v.start).split() else "0"
-    try:
-        return float({"true": 1.0, "false": 0.0}.get(first, first))
-    except ValueError:
-        return 0.0
+    return _start_values(v)[0]
 
 
 def port_groups(spec: FmuSpec) -> tuple[dict[str, Group], list[str]]:
-    """Input/output groups by FMU base name, and names of skipped (non-numeric) ones."""
-    label = spec.label
+    """Input/output groups by FMU base name, and notes (skipped variables, vectors that
+    stay scalar ports); see the naming rule in the module doc."""
     elements: dict[str, list] = {}
-    skipped = []
+    notes = []
     for v in spec.md.modelVariables:
         if v.causality not in ("input", "output") or getattr(v, "alias", None) is not None:
             continue
         if v.type not in PORT_TYPES:
-            skipped.append(v.name)
+            notes.append(f"{v.name!r} ({v.type}) is not a port: only numeric and Boolean "
+                         "variables are")
             continue
         base, index = split_name(v.name)
         elements.setdefault(base, []).append((index, v))
@@ -153,23 +191,30 @@ def port_groups(spec: FmuSpec) -> tuple[dict[str, Group], list[str]]:
         scalars = [v for i, v in items if i is None]
         if scalars and len(items) > 1:
             raise ParameterError(
-                f"{label}: variable {base!r} exists both as a scalar and as vector elements "
-                f"{base}[k]; cannot map it onto one port", "path")
-        items.sort(key=lambda iv: iv[0] or 0)
+                f"{spec.label}: variable {base!r} exists both as a scalar and as vector "
+                f"elements {base}[k]; cannot map it onto one port", "path")
+        if scalars:
+            v = scalars[0]
+            groups[base] = Group(base, v.causality, v.type, [v], [variable_size(v)])
+            continue
+        items.sort(key=lambda iv: iv[0])
         indices = [i for i, _ in items]
-        if indices != [None] and indices != list(range(1, len(items) + 1)):
-            raise ParameterError(
-                f"{label}: vector {base!r} has elements {indices}; the naming rule needs "
-                f"{base}[1] .. {base}[n] (1-based, each once)", "path")
-        causal = {v.causality for _, v in items}
-        types = {v.type for _, v in items}
-        if len(causal) > 1 or len(types) > 1:
-            raise ParameterError(
-                f"{label}: elements of vector {base!r} mix causalities or types "
-                f"({', '.join(sorted(causal | types))})", "path")
-        vs = [v for _, v in items]
-        groups[base] = Group(base, vs[0].causality, vs[0].type, vs, [variable_size(v) for v in vs])
-    return groups, skipped
+        kinds = {(v.causality, v.type) for _, v in items}
+        why = None
+        if indices != list(range(indices[0], indices[0] + len(items))):
+            why = f"its indices {indices} are not one contiguous range, each once"
+        elif len(kinds) > 1:
+            why = "its elements mix causalities or types"
+        if why is None:
+            vs = [v for _, v in items]
+            groups[base] = Group(base, vs[0].causality, vs[0].type, vs,
+                                 [variable_size(v) for v in vs], vector=True)
+            continue
+        ports = ", ".join(sanitize(v.name) for _, v in items)
+        notes.append(f"{base!r} stays {len(items)} scalar ports ({ports}): {why}")
+        for _, v in items:
+            groups[v.name] = Group(v.name, v.causality, v.type, [v], [variable_size(v)])
+    return groups, notes
 
 
 def _targets(port: str, target: Any, label: str) -> list[str]:

@@ -88,7 +88,8 @@ def test_cli_build_and_info(tmp_path, capsys):
     assert cli(["fmu", "info", str(tmp_path / "out" / "dc_motor-fmi3.fmu"), "--kind", "me"]) == 0
     out = capsys.readouterr().out
     assert "FMI 3.0, kinds cs+me (block uses me)" in out
-    assert "command [2] (any) <- command" in out and "omega [2] (rad/s) <- omega  (no feedthrough)" in out
+    assert "command [2] (any) <- command, start [0, 0]" in out
+    assert "omega [2] (rad/s) <- omega, start [0, 0]  (no feedthrough)" in out
     assert "tau [2] (N m) -> tau" in out and "kt = 0.265 N.m/A" in out
 
 

@@ -128,10 +128,15 @@ def test_port_name_colliding_with_the_block(tmp_path, probe):
     b.terminate()
 
 
-def test_broken_vector_naming(tmp_path, motor):
+def test_vector_with_a_gap_falls_back_to_scalar_ports(tmp_path, motor):
     fmu = rewrite_fmu(motor.fmu2, tmp_path / "gap.fmu", a=('name="omega[2]"', 'name="omega[3]"'))
-    e = setup_error(fmu)
-    assert "vector 'omega' has elements [1, 3]" in str(e) and "omega[1] .. omega[n]" in str(e)
+    b = harness(FmuBlock, {"path": str(fmu)}, inputs={"command": [1.0, 2.0]})
+    assert [(p.name, p.size) for p in b.port_specs()[0]] == \
+        [("command", 2), ("omega_1", 1), ("omega_3", 1)]
+    from cosim.fmu.cli import describe
+    assert "'omega' stays 2 scalar ports (omega_1, omega_3): its indices [1, 3] are not one " \
+           "contiguous range, each once" in describe(b)
+    b.terminate()
 
 
 def test_schema_problems_are_warnings(tmp_path, probe):

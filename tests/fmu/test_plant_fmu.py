@@ -96,12 +96,15 @@ def test_ports_equal_the_python_block(plant, blocks, which, kind):
     def view(b):
         ins, outs = b.port_specs()
         feed = tuple(p.name for p in ins if p.feedthrough)
+        starts = {m.name: m.starts for m in getattr(b, "_in_maps", [])}
         return ([(p.name, b.declared_input_size(p), p.unit, p.elements, p.optional,
-                  p.default, p.feedthrough) for p in ins],
+                  starts.get(p.name, [p.default] * b.declared_input_size(p)), p.feedthrough)
+                 for p in ins],
                 [(p.name, len(getattr(b, p.name)), p.unit, p.elements,
                   feed if p.depends is None else p.depends) for p in outs])
 
     assert view(fmu) == view(py)
+    assert all(math.isnan(p.default) for p in fmu.port_specs()[0])   # ports.UNDRIVEN
     assert {p.name: p.depends for p in fmu.port_specs()[1]} == {
         "pose": (), "velocity": (), "body_velocity": (), "wheel_angle": (), "wheel_speed": (),
         "wheel_accel": ("torque", "disturbance")}
