@@ -210,7 +210,11 @@ class FmuBlock(ModelExchangeEvents, Block):
     def _setup_hint(self, e: FmiCallError) -> str | None:
         if e.call == "loading":
             return "the binary may be built for another platform or need missing libraries"
-        if "Instantiate" in e.call:
+        said = (e.fmu_message or "").lower()
+        if "no module named" in said:
+            return ("the FMU runs Python code that imports a module this Python lacks: "
+                    "install it (pip install <module>)")
+        if "Instantiate" in e.call and (not said or "guid" in said or "token" in said):
             return "the GUID/instantiationToken may not match the binary"
         if "Initialization" in e.call:
             return "check params.start (parameter values the FMU rejects)"

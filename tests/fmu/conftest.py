@@ -3,11 +3,16 @@
 - ``motor``: a copy of fmus/dc_motor built into <tmp>/dc_motor/build (FMI 2.0 and 3.0);
 - ``probe``: tests/fmu/probe (a small test model with events, Integer/Boolean ports and
   requested failures) built with the generic wrappers of fmus/dc_motor/sources;
-- ``vendor``: the motor C code under other variable names (motorR.tau, ...), FMI 2.0.
+- ``vendor``: the motor C code under other variable names (motorR.tau, ...), FMI 2.0;
+- ``pyfmu``: FMUs of a second exporter, pythonfmu, from tests/fmu/pyfmu/*.py (skipped
+  with the reason where pythonfmu is missing or its FMUs cannot run here).
 """
 from __future__ import annotations
 
 import shutil
+import subprocess
+import sys
+import zipfile
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -16,7 +21,10 @@ import pytest
 from cosim.fmu.block import FmuBlock
 from cosim.fmu.build import build
 from cosim.testing import harness
-from fmu_helpers import COMMON_SRC, MOTOR_SRC, PROBE_SRC, VENDOR_NAMES, WRAPPERS, copy_motor
+from fmu_helpers import (COMMON_SRC, MOTOR_SRC, PROBE_SRC, PYFMU_SRC, VENDOR_NAMES, WRAPPERS,
+                         copy_motor)
+
+MISSING_DEP = "wmr_cosim_missing_dep"
 
 
 @pytest.fixture(scope="session")
@@ -68,3 +76,37 @@ def make():
     yield _make
     for b in made:
         b.terminate()
+
+
+@pytest.fixture(scope="session")
+def pyfmu(tmp_path_factory) -> SimpleNamespace:
+    """vec0, boom, needs_dep, single_set (.fmu paths), built with pythonfmu at test time."""
+    pytest.importorskip("pythonfmu", reason="pythonfmu is not installed (pip install -e .[test])")
+    out = tmp_path_factory.mktemp("pyfmu")
+    fmus = {}
+    for script in sorted(PYFMU_SRC.glob("*.py")):
+        proc = subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script),
+                               "-d", str(out)], capture_output=True, text=True, timeout=300)
+        fmu = out / f"{script.stem}.fmu"
+        if proc.returncode != 0 or not fmu.is_file():
+            pytest.skip(f"pythonfmu cannot build {script.name} here: "
+                        f"{(proc.stderr or proc.stdout).strip()[-300:]}")
+        fmus[script.stem] = fmu
+    _add_import(fmus["needs_dep"], "resources/needs_dep.py", f"import {MISSING_DEP}\n")
+    smoke = subprocess.run([sys.executable, "-c", "import fmpy, sys; "
+                            "fmpy.simulate_fmu(sys.argv[1], stop_time=0.1, step_size=0.1)",
+                            str(fmus["vec0"])], capture_output=True, text=True, timeout=300)
+    if smoke.returncode != 0:
+        pytest.skip("pythonfmu's FMUs do not run on this platform (its exporter binary must "
+                    f"find libpython): {(smoke.stderr or str(smoke.returncode)).strip()[-300:]}")
+    return SimpleNamespace(**fmus)
+
+
+def _add_import(fmu: Path, entry: str, line: str) -> None:
+    """Prepend ``line`` to the archive entry ``entry`` (rewrites the FMU in place)."""
+    part = fmu.with_suffix(".part")
+    with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            zout.writestr(item, (line.encode() + data) if item.filename == entry else data)
+    part.replace(fmu)

@@ -8,6 +8,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 MOTOR_SRC = ROOT / "fmus" / "dc_motor"
 PROBE_SRC = Path(__file__).parent / "probe"
+PYFMU_SRC = Path(__file__).parent / "pyfmu"
 COMMON_SRC = ROOT / "fmus" / "common"
 WRAPPERS = ("model.h", "fmi2_wrapper.c", "fmi3_wrapper.c")
 
