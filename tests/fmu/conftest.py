@@ -80,11 +80,19 @@ def make():
 
 @pytest.fixture(scope="session")
 def pyfmu(tmp_path_factory) -> SimpleNamespace:
-    """vec0, boom, needs_dep, single_set (.fmu paths), built with pythonfmu at test time."""
+    """vec0, boom, needs_dep, single_set (.fmu paths), built with pythonfmu at test time;
+    needs_dep is boom whose copy inside the FMU imports a module that does not exist."""
     pytest.importorskip("pythonfmu", reason="pythonfmu is not installed (pip install -e .[test])")
     out = tmp_path_factory.mktemp("pyfmu")
+    # needs_dep: boom under another name, then made to import a module that is missing
+    src = out / "src"
+    src.mkdir()
+    for script in PYFMU_SRC.glob("*.py"):
+        shutil.copyfile(script, src / script.name)
+    (src / "needs_dep.py").write_text((PYFMU_SRC / "boom.py").read_text()
+                                      .replace("class boom(", "class needs_dep("))
     fmus = {}
-    for script in sorted(PYFMU_SRC.glob("*.py")):
+    for script in sorted(src.glob("*.py")):
         proc = subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script),
                                "-d", str(out)], capture_output=True, text=True, timeout=300)
         fmu = out / f"{script.stem}.fmu"
