@@ -15,13 +15,14 @@ LAYERS = [
     ("errors", ["cosim.errors"]),
     ("contract", ["cosim.block"]),
     ("leaves", ["cosim.yamlsrc", "cosim.graph", "cosim.solvers", "cosim.loops", "cosim.probe",
-                "cosim.mcap_writer", "cosim.foxglove"]),
+                "cosim.foxglove"]),
     ("spec", ["cosim.diagram", "cosim.schema", "cosim.registry", "cosim.instance"]),
     ("model", ["cosim.model", "cosim.elaborate", "cosim.testing", "cosim.fmu"]),
     ("schedule", ["cosim.schedule", "cosim.explain"]),
     ("step", ["cosim.codegen", "cosim.master"]),
-    ("recording", ["cosim.recording", "cosim.recorder", "cosim.trace", "cosim.compare"]),
-    ("run", ["cosim.runner", "cosim.describe", "cosim.api", "cosim.cli", "cosim"]),
+    ("recording", ["cosim.recording"]),
+    ("run", ["cosim.runner", "cosim.describe", "cosim.api", "cosim.cli", "cosim.fmu.cli",
+             "cosim"]),
 ]
 TOP = len(LAYERS) - 1  # modules not listed (added later) count as the top layer
 

@@ -10,7 +10,7 @@ import pytest
 from cosim.cli import main
 from cosim.recording.compare import compare
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 FMU = ROOT / "diagrams" / "fmu"
 PAPER = ROOT / "diagrams" / "paper"
 TOL = 1e-9  # relative to the signal's size; the runs are in fact bit-identical here
