@@ -6,8 +6,6 @@ from bisect import bisect_right
 from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
 from cosim.errors import ParameterError
 
-from .specialise import compile_function, literal, per_element
-
 
 class Lookup1D(Block):
     """Piecewise-linear interpolation in a table, applied to each element of the input.
@@ -52,29 +50,9 @@ class Lookup1D(Block):
         self._clip = self.extrapolation == "clip"
         self._ends = (bp[0], vals[0], bp[-1], vals[-1])
         self._last = len(bp) - 2
-        self.output = self._specialised()
-
-    def _specialised(self):
-        segs = self._segments
-        # the segment for each result of bisect_right (0 .. len(bp)): the clamped index
-        env = {"u": self.u, "y": self.y, "bisect": bisect_right,
-               "SEGMENT": (segs[0], *segs, segs[-1])}
-        x0, y0, x1, y1 = (literal(v, env) for v in self._ends)
-
-        def element(i):
-            lines = [f"v = u[{i}]"]
-            if self._clip:
-                lines += [f"if v <= {x0}:", f"    y[{i}] = {y0}",
-                          f"elif v >= {x1}:", f"    y[{i}] = {y1}", "else:"]
-            pad = "    " if self._clip else ""
-            return lines + [f"{pad}x, b, k = SEGMENT[bisect(BP, v)]",
-                            f"{pad}y[{i}] = b + k * (v - x)"]
-        env["BP"] = self._bp
-        return compile_function("lookup1d_output", "t", per_element(len(self.y), element),
-                                env, owner=self)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
+        """y_i = the piecewise-linear table at u_i."""
         u = self.u
         if len(u) == 1:
             self.y[0] = self._lookup(u[0])

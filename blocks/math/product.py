@@ -4,7 +4,6 @@ from __future__ import annotations
 from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
 from cosim.errors import BlockError, ParameterError
 
-from .specialise import compile_function, per_element
 from .vectors import same_sizes
 
 
@@ -43,26 +42,9 @@ class Product(Block):
         self._num = tuple(u for u, op in zip(ports, self.ops) if op == "*")
         self._den = tuple(u for u, op in zip(ports, self.ops) if op == "/")
         self._den_names = tuple(f"u{i}" for i, op in enumerate(self.ops, 1) if op == "/")
-        self.output = self._specialised()
-
-    def _specialised(self):
-        env = {"y": self.y, "divided_by_zero": self._divided_by_zero}
-        env.update((f"u{i}", getattr(self, f"u{i}")) for i in range(1, len(self.ops) + 1))
-        num = [f"u{i}" for i, op in enumerate(self.ops, 1) if op == "*"]
-        den = [f"u{i}" for i, op in enumerate(self.ops, 1) if op == "/"]
-
-        def element(i):  # 1.0 * x is exactly x: the products start from the first factor
-            p = " * ".join(f"{u}[{i}]" for u in num) or "1.0"
-            if not den:
-                return [f"y[{i}] = {p}"]
-            return [f"q = {' * '.join(f'{u}[{i}]' for u in den)}",
-                    "if q == 0.0:", f"    divided_by_zero({i})",
-                    f"y[{i}] = {p} / q" if len(num) < 2 else f"y[{i}] = ({p}) / q"]
-        return compile_function("product_output", "t", per_element(len(self.y), element),
-                                env, owner=self)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
+        """y_i = (product of the * inputs' element i) / (product of the / inputs')."""
         y, num, den = self.y, self._num, self._den
         for i in range(len(y)):
             p = 1.0

@@ -1,10 +1,11 @@
 """Per-instance specialised step functions, generated once in ``initialize``.
 
-A generic block (gain, sum, sine, ...) knows its sizes and constants only after sizes are
-resolved. In ``initialize`` it writes the body of its ``output`` as a few source lines for
-those sizes (element code unrolled up to ``UNROLL`` elements, a loop beyond) and installs
-``self.output = compile_function(...)``: a closure over the block's bound port lists and
-constants, with no attribute lookups, branches on modes or per-call loops. The instance
+A generic block (gain, sum, sine, mux, ...) knows its sizes and constants only after sizes
+are resolved. In ``initialize`` it hands its one definition to :class:`ElementMath`, which
+generates the body of a fast ``output`` for those sizes (element code unrolled up to
+``UNROLL`` elements, a loop beyond) and installs it with :func:`compile_function`: a
+closure over the block's bound port lists and constants, with no attribute lookups,
+branches on modes or per-call loops. No block writes generated source by hand. The instance
 attribute overrides the class's ``output``; the engine takes ``output`` after
 ``initialize``. Ports are never rebound, so closures may capture the lists.
 
@@ -70,50 +71,6 @@ def literal(value: float, env: dict[str, Any]) -> str:
     name = f"_c{len(env)}"
     env[name] = v
     return name
-
-
-def negative_zero(x: float) -> bool:
-    return x == 0.0 and math.copysign(1.0, x) < 0.0
-
-
-def times(k: float, expr: str, env: dict[str, Any]) -> str:
-    """Source for ``k * expr`` (exact rewrites for k = 1 and k = -1)."""
-    if k == 1.0:
-        return expr
-    if k == -1.0:
-        return f"-({expr})"
-    return f"{literal(k, env)} * {expr}"
-
-
-def plus(c: float, expr: str, env: dict[str, Any], first: bool = True) -> str:
-    """Source for ``c + expr`` (``first``) or ``expr + c``; adding -0.0 is exact and dropped."""
-    if negative_zero(c):
-        return expr
-    return f"{literal(c, env)} + {expr}" if first else f"{expr} + {literal(c, env)}"
-
-
-def accumulate(start: str, terms, env: dict[str, Any]) -> str:
-    """Source for ``start + k_1 x_1 + k_2 x_2 ...`` summed left to right, for (k, x) in
-    ``terms`` (x source text); a term with k = -1 is subtracted (x + -y is exactly x - y)."""
-    text = start
-    for k, x in terms:
-        text += f" - {x}" if k == -1.0 else f" + {times(k, x, env)}"
-    return text
-
-
-def minus(expr: str, c: float, env: dict[str, Any]) -> str:
-    """Source for ``expr - c``; subtracting +0.0 is exact and dropped."""
-    if c == 0.0 and not negative_zero(c):
-        return expr
-    return f"{expr} - {literal(c, env)}"
-
-
-def per_element(n: int, element: Callable[[Any], list[str]]) -> list[str]:
-    """Lines for elements 0..n-1: ``element(i)`` with i an int (unrolled) up to UNROLL
-    elements, else one ``for i in range(n)`` loop over ``element("i")``."""
-    if n <= UNROLL:
-        return [line for i in range(n) for line in element(i)]
-    return [f"for i in range({n}):"] + [f"    {line}" for line in element("i")]
 
 
 # ---- the math once: per-element functions, evaluated or inlined ------------------------
@@ -217,19 +174,25 @@ class ElementMath:
     elements, beyond as one loop when every row has the same shape.
     """
 
-    def __init__(self, fn: Callable, y: list, rows: Sequence[Sequence[dict]],
-                 start: float | None = None):
+    def __init__(self, fn: Callable, y: list | None, rows: Sequence[Sequence[dict]],
+                 start: float | None = None, targets: Sequence[tuple[list, int]] | None = None):
         self.fn, self.y, self.start = fn, y, start
         self.rows = [list(terms) for terms in rows]
+        # where row i is stored: y[i], or targets[i] = (list, index) (e.g. a demux's outputs)
+        self.targets = list(targets) if targets is not None else [(y, i)
+                                                                   for i in range(len(rows))]
+        self._own_targets = targets is None
         # all rows are computed before any is stored when a row reads another row's element
         # (y may be an input list itself, e.g. a matrix gain in a loop)
-        self._crossed = any(isinstance(v, tuple) and v[1] != i
+        stored = {(id(lst), j) for lst, j in self.targets}
+        self._crossed = any(isinstance(v, tuple) and (id(v[0]), v[1]) in stored
+                            and (v[0], v[1]) != self.targets[i]
                             for i, terms in enumerate(self.rows) for term in terms
                             for v in term.values())
 
     def evaluate(self, t: float) -> None:
         """The definition run as it reads (also the reference the tests compare with)."""
-        fn, start, y, values = self.fn, self.start, self.y, []
+        fn, start, values = self.fn, self.start, []
         for i, terms in enumerate(self.rows):
             acc = start
             for term in terms:
@@ -239,23 +202,42 @@ class ElementMath:
             if self._crossed:
                 values.append(acc)
             else:
-                y[i] = acc
-        if self._crossed:
-            y[:len(values)] = values
+                lst, j = self.targets[i]
+                lst[j] = acc
+        for (lst, j), v in zip(self.targets, values):
+            lst[j] = v
 
-    def compile(self, name: str, owner: Any = None) -> Callable:
-        """The fast ``output(t)`` derived from ``fn``."""
+    def constant(self) -> bool:
+        """No row reads a signal or the time: the output never changes after the first
+        evaluation."""
+        return not any(a is TIME or isinstance(a, tuple)
+                       for terms in self.rows for term in terms for a in term.values())
+
+    def compile(self, name: str, owner: Any = None, once: bool = False) -> Callable:
+        """The fast ``output(t)`` derived from ``fn``.
+
+        Derived, exact shortcuts: with ``once`` (for outputs no one else writes), a constant
+        definition is evaluated here and the per-step output does nothing; runs of more
+        than ``UNROLL`` plain copies of consecutive elements (``fn`` returning its argument)
+        become one slice copy."""
+        if once and self.constant():
+            self.evaluate(0.0)
+            return compile_function(name, "t", [], {}, owner=owner)
         expr = expression_of(self.fn)
+        if isinstance(expr, ast.Name) and not self._crossed and all(
+                len(terms) == 1 and self.start is None for terms in self.rows):
+            return self._copies(name, expr.id, owner)
         uses = {}
         for node in ast.walk(expr):
             if isinstance(node, ast.Name):
                 uses[node.id] = uses.get(node.id, 0) + 1
         env = {k: v for k, v in self.fn.__globals__.items()
                if k in uses and k not in inspect.signature(self.fn).parameters}
-        env["y"] = self.y
         lists: dict[int, str] = {}
         n = len(self.rows)
-        loop = n > UNROLL and self._uniform()
+        loop = n > UNROLL and self._own_targets and self._uniform()
+        if loop:
+            env["y"] = self.y
         if not loop and (n > UNROLL * UNROLL or sum(map(len, self.rows)) > UNROLL * UNROLL):
             env["evaluate"] = self.evaluate
             return compile_function(name, "t", ["evaluate(t)"], env, owner=owner)
@@ -264,6 +246,9 @@ class ElementMath:
             key = lists.setdefault(id(lst), f"s{len(lists)}")
             env[key] = lst
             return f"{key}[{index}]"
+
+        def target(i: int) -> str:
+            return signal(*self.targets[i])
 
         def row_source(i, terms, lines):
             parts = [] if self.start is None else [ast.Constant(float(self.start))]
@@ -307,10 +292,41 @@ class ElementMath:
                 value = row_source(i, terms, lines)
                 if self._crossed:
                     lines.append(f"a{i} = {value}")
-                    stores.append(f"y[{i}] = a{i}")
+                    stores.append(f"{target(i)} = a{i}")
                 else:
-                    lines.append(f"y[{i}] = {value}")
+                    lines.append(f"{target(i)} = {value}")
             lines += stores
+        return compile_function(name, "t", lines, env, owner=owner)
+
+    def _copies(self, name: str, arg: str, owner: Any) -> Callable:
+        """Rows that copy one element each: element stores, a slice per longer run."""
+        env: dict[str, Any] = {}
+        names: dict[int, str] = {}
+
+        def key(lst: list) -> str:
+            k = names.setdefault(id(lst), f"s{len(names)}")
+            env[k] = lst
+            return k
+
+        runs: list[list] = []  # [dst list, dst start, src list, src start, length]
+        for (dst, i), terms in zip(self.targets, self.rows):
+            a = terms[0][arg]
+            src, j = (a if isinstance(a, tuple) else (None, a))
+            last = runs[-1] if runs else None
+            if last and src is not None and last[0] is dst and last[2] is src \
+                    and last[1] + last[4] == i and last[3] + last[4] == j:
+                last[4] += 1
+            else:
+                runs.append([dst, i, src, j, 1])
+        lines = []
+        for dst, i, src, j, n in runs:
+            d = key(dst)
+            if src is None:
+                lines.append(f"{d}[{i}] = {literal(j, env)}")
+            elif n > UNROLL:
+                lines.append(f"{d}[{i}:{i + n}] = {key(src)}[{j}:{j + n}]")
+            else:
+                lines += [f"{d}[{i + m}] = {key(src)}[{j + m}]" for m in range(n)]
         return compile_function(name, "t", lines, env, owner=owner)
 
     def _uniform(self) -> bool:

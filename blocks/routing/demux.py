@@ -6,7 +6,7 @@ from dataclasses import replace
 from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
-from blocks.math.specialise import UNROLL, compile_function
+from blocks.math.specialise import ElementMath
 from blocks.math.vectors import count_of
 
 
@@ -41,26 +41,18 @@ class Demux(Block):
         return {f"y{i}": n for i, n in enumerate(self._sizes, 1)}
 
     def initialize(self, ctx) -> None:
-        parts, start = [], 0
-        for i, n in enumerate(self._sizes, 1):
-            parts.append((start, start + n, getattr(self, f"y{i}")))
-            start += n
-        self._parts = tuple(parts)
-        self.output = self._specialised()
-
-    def _specialised(self):
-        env = {"u": self.u}
-        lines = []
-        for i, (start, stop, y) in enumerate(self._parts, 1):
-            env[f"y{i}"] = y
-            if stop - start <= UNROLL:  # element stores beat a slice copy
-                lines += [f"y{i}[{j}] = u[{start + j}]" for j in range(stop - start)]
-            else:
-                lines.append(f"y{i}[:] = u[{start}:{stop}]")
-        return compile_function("demux_output", "t", lines, env, owner=self)
+        targets = [(getattr(self, f"y{i}"), j) for i, n in enumerate(self._sizes, 1)
+                   for j in range(n)]
+        self._math = ElementMath(element, None, [[{"u": (self.u, k)}]
+                                                 for k in range(len(targets))],
+                                 targets=targets)
+        self.output = self._math.compile("demux_output", owner=self)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        u = self.u
-        for start, stop, y in self._parts:
-            y[:] = u[start:stop]
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def element(u):
+    """The math of the demux, per output element: the input element it takes."""
+    return u

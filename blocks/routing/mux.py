@@ -6,7 +6,7 @@ from dataclasses import replace
 from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
-from blocks.math.specialise import UNROLL, compile_function
+from blocks.math.specialise import ElementMath
 from blocks.math.vectors import count_of
 
 
@@ -41,26 +41,16 @@ class Mux(Block):
         return {"y": sum(self._sizes)}
 
     def initialize(self, ctx) -> None:
-        parts, start = [], 0
-        for i, n in enumerate(self._sizes, 1):
-            parts.append((start, start + n, getattr(self, f"u{i}")))
-            start += n
-        self._parts = tuple(parts)
-        self.output = self._specialised()
-
-    def _specialised(self):
-        env = {"y": self.y}
-        lines = []
-        for i, (start, stop, u) in enumerate(self._parts, 1):
-            env[f"u{i}"] = u
-            if stop - start <= UNROLL:  # element stores beat a slice assignment
-                lines += [f"y[{start + j}] = u{i}[{j}]" for j in range(stop - start)]
-            else:
-                lines.append(f"y[{start}:{stop}] = u{i}")
-        return compile_function("mux_output", "t", lines, env, owner=self)
+        parts = [(getattr(self, f"u{i}"), j) for i, n in enumerate(self._sizes, 1)
+                 for j in range(n)]
+        self._math = ElementMath(element, self.y, [[{"u": part}] for part in parts])
+        self.output = self._math.compile("mux_output", owner=self)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        y = self.y
-        for start, stop, u in self._parts:
-            y[start:stop] = u
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def element(u):
+    """The math of the mux, per output element: the input element it comes from."""
+    return u

@@ -5,7 +5,7 @@ from dataclasses import replace
 
 from cosim.block import CONTINUOUS, Block, Param, Port
 
-from blocks.math.specialise import compile_function
+from blocks.math.specialise import ElementMath
 from blocks.math.vectors import as_vector
 
 
@@ -28,10 +28,15 @@ class Constant(Block):
         return (), (replace(self.outputs[0], size=len(self._value)),)
 
     def initialize(self, ctx) -> None:
-        self.y[:] = self._value
-        # y never changes: written once here, the per-step output does nothing
-        self.output = compile_function("constant_output", "t", [], {}, owner=self)
+        self._math = ElementMath(value, self.y, [[{"v": v}] for v in self._value])
+        # constant math: the compiled output writes y once, here, and then does nothing
+        self.output = self._math.compile("constant_output", owner=self, once=True)
 
     def output(self, t: float) -> None:
-        """Reference behaviour (replaced per instance in initialize)."""
-        self.y[:] = self._value
+        """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
+        self._math.evaluate(t)
+
+
+def value(v):
+    """The math of the constant, per element: y_i = value_i."""
+    return v

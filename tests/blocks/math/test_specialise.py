@@ -1,7 +1,7 @@
 """The per-instance specialised ``output`` of the generic blocks against their one definition.
 
 Each block installs a generated ``output`` in ``initialize``; the class method is the
-reference: for gain, sum, saturation, sine, ramp and step it evaluates the block's
+reference: for gain, sum, saturation, sine, ramp, step, constant, mux and demux it evaluates the block's
 per-element function as plain calls (``ElementMath.evaluate``), and the fast path is derived
 from that same function, so these tests check the derivation over random inputs. Both must give the same floats (signed zeros and NaN included), the same errors,
 for scalar/vector/matrix parameters and 1..10 elements (unrolled up to 8, a loop beyond).
@@ -15,8 +15,7 @@ from blocks.math.gain import Gain
 from blocks.math.lookup1d import Lookup1D
 from blocks.math.product import Product
 from blocks.math.saturation import Saturation
-from blocks.math.specialise import (UNROLL, accumulate, compile_function, literal, minus,
-                                    per_element, plus, times)
+from blocks.math.specialise import compile_function, literal
 from blocks.math.sum import Sum
 from blocks.routing.demux import Demux
 from blocks.routing.mux import Mux
@@ -146,13 +145,6 @@ def test_sum_matches_reference(n):
         assert_matches_reference(harness(Sum, {"signs": signs}, inputs=ins))
 
 
-@pytest.mark.parametrize("n", SIZES)
-def test_product_matches_reference_including_division_by_zero(n):
-    for ops in ("*", "/", "**", "*/", "//*", "**/"):
-        ins = {f"u{i}": [0.0] * n for i in range(1, len(ops) + 1)}
-        assert_matches_reference(harness(Product, {"ops": ops}, inputs=ins))
-
-
 def test_product_division_by_zero_names_the_port_and_keeps_earlier_elements():
     b = harness(Product, {"ops": "*//"}, inputs={"u1": [6.0, 1.0, 1.0], "u2": [2.0, 0.0, 1.0],
                                                  "u3": [1.0, 5.0, 0.0]})
@@ -170,14 +162,21 @@ def test_saturation_matches_reference(n):
                                          inputs={"u": [0.0] * n}))
 
 
-@pytest.mark.parametrize("n", SIZES)
-def test_lookup1d_matches_reference(n):
-    tables = [([0.0, 1.0], [2.0, -2.0]), ([-1.0, 0.0, 0.5, 1.0, 1.5, 2.5], [1, 0, -0.0, 4, 4, 9])]
-    for bp, vals in tables:
-        for extrapolation in ("clip", "linear"):
-            b = harness(Lookup1D, {"breakpoints": bp, "values": vals,
-                                   "extrapolation": extrapolation}, inputs={"u": [0.0] * n})
-            assert_matches_reference(b, sets=40)  # POOL hits breakpoints, both ends, beyond
+def test_product_and_lookup_have_one_output_and_no_generated_copy():
+    """Not in any shipped diagram: their one readable ``output`` is the only one."""
+    for cls, params, ins in ((Product, {"ops": "*/"}, {"u1": [1.0], "u2": [2.0]}),
+                             (Lookup1D, {"breakpoints": [0, 1], "values": [0, 1]}, {"u": [0.5]})):
+        b = harness(cls, params, inputs=ins)
+        assert "output" not in vars(b)
+        b.output(0.0)
+        assert b.y == [0.5]
+
+
+def test_constant_is_written_once_and_copies_become_slices():
+    b = harness(Constant, {"value": [1.0, 2.0]})
+    assert b.output.source.count("=") == 0 and b.y == [1.0, 2.0]
+    b = harness(Mux, {"sizes": [9, 1]}, inputs={"u1": [0.0] * 9, "u2": [0.0]})
+    assert "[0:9] = s1[0:9]" in b.output.source and "s0[9] = s2[0]" in b.output.source
 
 
 def test_nan_propagates_through_the_specialised_math():
@@ -212,22 +211,6 @@ def test_literal_is_exact_and_names_non_finite_values():
         assert same(eval(text), v)
     names = [literal(v, env) for v in (INF, -INF, NAN)]
     assert env[names[0]] == INF and env[names[1]] == -INF and env[names[2]] != env[names[2]]
-
-
-def test_exact_rewrites():
-    env = {}
-    assert times(1.0, "x", env) == "x" and times(-1.0, "x", env) == "-(x)"
-    assert times(2.0, "x", env) == "2.0 * x"
-    assert plus(-0.0, "x", env) == "x" and plus(0.0, "x", env) == "0.0 + x"
-    assert minus("t", 0.0, env) == "t" and minus("t", -0.0, env) == "t - (-0.0)"
-    assert accumulate("0.0", [(1.0, "a"), (-1.0, "b"), (3.0, "c")], env) == \
-        "0.0 + a - b + 3.0 * c"
-
-
-def test_per_element_unrolls_then_loops():
-    assert per_element(2, lambda i: [f"y[{i}] = {i}"]) == ["y[0] = 0", "y[1] = 1"]
-    assert per_element(UNROLL + 1, lambda i: [f"y[{i}] = 0"]) == \
-        [f"for i in range({UNROLL + 1}):", "    y[i] = 0"]
 
 
 def test_compiled_function_closes_over_env_and_keeps_the_owner_in_its_frame():
