@@ -5,7 +5,7 @@ The names below are the public API (see docs/api.md); everything else may change
 """
 __version__ = "0.1.0"
 
-from .api import check, load, run
+from .api import check, load, loads, run
 from .block import BASE, CONTINUOUS, INHERIT, REQUIRED, Block, Param, Port, RunContext
 from .diagram import DiagramSpec
 from .model import Model
@@ -16,7 +16,7 @@ from .runner import RunSummary
 
 __all__ = [
     "__version__",
-    "load", "check", "run",
+    "load", "loads", "check", "run",
     "Simulation", "RunResult", "RunSummary", "DiagramSpec", "Model",
     "Block", "Port", "Param", "RunContext", "CONTINUOUS", "BASE", "INHERIT", "REQUIRED",
     "CosimError", "InputError", "DiagramError", "ParameterError", "TraceError", "BuildError",

@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 from typing import Sequence, Union
 
-from .diagram import DiagramSpec, load as _load_spec
+from .diagram import DiagramSpec, load as _load_spec, loads as _loads_spec
 from .elaborate import elaborate
 from .model import Model
 from .registry import Registry
@@ -35,6 +35,12 @@ def load(path: str | os.PathLike, overrides: Sequence[str] = (), *,
     if stop_time is not None:
         sets.append(f"simulation.stop_time={stop_time!r}")
     return _load_spec(Path(path), sets)
+
+
+def loads(text: str, name: str = "<diagram>", overrides: Sequence[str] = ()) -> DiagramSpec:
+    """A diagram from YAML text; ``name`` stands for the file in messages, and ``extends``
+    paths are relative to its folder."""
+    return _loads_spec(text, name, list(overrides))
 
 
 def check(diagram: Diagram, overrides: Sequence[str] = (), *,
