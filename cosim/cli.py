@@ -54,6 +54,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("blocks", help="list block types, or describe one")
     b.add_argument("type", nargs="?", help="block type to describe")
+    b.add_argument("--markdown", action="store_true",
+                   help="print TYPE's port table as Markdown (as the docs embed it)")
     b.set_defaults(func=cmd_blocks)
 
     s = sub.add_parser("schema", help="print the JSON Schema of the diagram format")
@@ -202,8 +204,10 @@ def cmd_explain(args) -> int:
 
 
 def cmd_blocks(args) -> int:
-    from .describe import describe, list_blocks
-    if args.type:
+    from .describe import describe, list_blocks, port_table
+    if args.type and args.markdown:
+        print(port_table(args.type))
+    elif args.type:
         print(describe(args.type))
     else:
         print(list_blocks())

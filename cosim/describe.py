@@ -50,14 +50,38 @@ def port_line(p: Port, is_input: bool) -> str:
             f"({_unit(p.unit)})  {p.doc}" + (f"  [{', '.join(flags)}]" if flags else ""))
 
 
-def describe(type_name: str, registry: Registry | None = None) -> str:
+def _block_class(type_name: str, registry: Registry | None) -> type[Block]:
     reg = registry or default_registry()
     if type_name not in reg:
         s = reg.suggest(type_name)
         raise DiagramError(Problem(f"unknown block type {type_name!r}",
                                    hint=(f"did you mean '{s}'? " if s else "")
                                    + "`cosim blocks` lists the types"))
-    cls = reg.get(type_name)
+    return reg.get(type_name)
+
+
+def port_table(type_name: str, registry: Registry | None = None) -> str:
+    """The declared ports as a Markdown table, for the docs (``cosim blocks TYPE --markdown``;
+    docs/*.md embed it between ``<!-- ports: TYPE -->`` and ``<!-- /ports -->``)."""
+    cls = _block_class(type_name, registry)
+    rows = ["| port | dir | size | unit | feedthrough / depends on | elements | meaning |",
+            "|---|---|---|---|---|---|---|"]
+    for direction, ports in (("in", cls.inputs), ("out", cls.outputs)):
+        for p in ports:
+            if direction == "out":  # the feedthrough inputs this output reads at time t
+                through = ("all feedthrough inputs" if p.depends is None else
+                           ", ".join(f"`{d}`" for d in p.depends) or "no input")
+            else:
+                through = "yes" if p.feedthrough else "no"
+            if direction == "in" and p.optional:
+                through += f" (optional, default {p.default:g})"
+            rows.append(f"| `{p.name}` | {direction} | {_size(p.like and 'like ' + p.like or p.size)}"
+                        f" | {_unit(p.unit)} | {through} | {' '.join(p.elements)} | {p.doc} |")
+    return "\n".join(rows)
+
+
+def describe(type_name: str, registry: Registry | None = None) -> str:
+    cls = _block_class(type_name, registry)
     out = [f"{type_name}  ({cls.__module__}.{cls.__name__})", ""]
     out.append(inspect.getdoc(cls) or "(no description)")
     out.append("")
