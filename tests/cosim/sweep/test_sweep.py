@@ -1,0 +1,160 @@
+"""cosim sweep: format and validation, metrics, tables, resume, local pool and Dask."""
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim.cli import main
+from cosim.errors import DiagramError
+from cosim.sweep import load_sweep, plan_runs, read_rows, run_sweep, sweep_schema
+from cosim.sweep.metrics import MetricError, parse_metric
+
+DATA = Path(__file__).parent / "data"
+ROOT = Path(__file__).resolve().parents[3]
+BODY = "diagram: noise.yaml\n"
+
+
+def _sweep(tmp_path: Path, text: str) -> Path:
+    shutil.copy(DATA / "noise.yaml", tmp_path / "noise.yaml")
+    p = tmp_path / "s.yaml"
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def _table(rows):
+    return [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]
+
+
+def test_grid_gives_the_expected_table(tmp_path):
+    res = run_sweep(DATA / "grid.yaml", tmp_path / "out", workers=1)
+    rows = read_rows(tmp_path / "out" / "results.csv")
+    assert [(r["gain.k"], r["seed"], r["status"]) for r in rows] == [
+        ("1.0", "5", "ok"), ("1.0", "6", "ok"), ("2.0", "5", "ok"), ("2.0", "6", "ok")]
+    peak = [float(r["peak"]) for r in rows]
+    assert peak[2] == pytest.approx(2 * peak[0]) and peak[3] == pytest.approx(2 * peak[1])
+    # same seed, same noise; different seed, different noise
+    assert rows[0]["last"] == rows[2]["last"] and rows[0]["last"] != rows[1]["last"]
+    assert [g["values"]["gain.k"] for g in res.groups] == ["1.0", "2.0"]
+    assert "| gain.k | runs | ok | mean |" in (tmp_path / "out" / "summary.md").read_text()
+
+
+def test_one_two_workers_and_dask_give_identical_tables(tmp_path):
+    a = run_sweep(DATA / "grid.yaml", tmp_path / "a", workers=1)
+    b = run_sweep(DATA / "grid.yaml", tmp_path / "b", workers=2)
+    assert _table(a.rows) == _table(b.rows)
+    pytest.importorskip("distributed")
+    c = run_sweep(DATA / "grid.yaml", tmp_path / "c", workers=2, scheduler="local", traces=True)
+    assert _table(a.rows) == _table(c.rows)
+    assert len(list((tmp_path / "c" / "traces").glob("*.mcap"))) == 4
+
+
+def test_resume_runs_only_missing_rows(tmp_path):
+    out = tmp_path / "out"
+    full = run_sweep(DATA / "grid.yaml", out, workers=1)
+    rows = read_rows(out / "results.csv")
+    (out / "results.csv").write_text(
+        (out / "results.csv").read_text().splitlines()[0] + "\n" +
+        "\n".join((out / "results.csv").read_text().splitlines()[1:3]) + "\n")
+    again = run_sweep(DATA / "grid.yaml", out, workers=1, resume=True)
+    assert (again.skipped, again.ran) == (2, 2)
+    assert _table(read_rows(out / "results.csv")) == _table(rows) == _table(full.rows)
+
+
+def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path):
+    with pytest.raises(DiagramError):      # the first value is checked; make it the 2nd
+        run_sweep(_sweep(tmp_path, BODY + "grid: {noise.std: [[-1.0]]}\nmetrics: {m: max(gain.y)}\n"),
+                  tmp_path / "x", workers=1)
+    p = _sweep(tmp_path, BODY + "grid: {noise.std: [[0.1], [-1.0]]}\n"
+               "metrics: {m: max(gain.y)}\n")
+    res = run_sweep(p, tmp_path / "out", workers=1)
+    assert [r["status"] for r in res.rows] == ["ok", "error"]
+    assert "std" in res.rows[1]["error"] and res.rows[1]["m"] == "nan"
+
+
+def test_dry_run_and_samples_are_deterministic(tmp_path, capsys):
+    p = _sweep(tmp_path, BODY + "samples: {n: 3, seed: 4, params: {gain.k: {uniform: [1, 2]},"
+               " parameters.k: {loguniform: [0.1, 10]}, ref.value: {choice: [[1.0], [2.0]]}}}\n"
+               "zip: {simulation.stop_time: [0.5, 1.0]}\nmetrics: {m: max(gain.y)}\n")
+    runs = plan_runs(load_sweep(p))
+    assert len(runs) == 6 and runs == plan_runs(load_sweep(p))
+    assert all(1 <= r.values["gain.k"] <= 2 for r in runs)
+    assert main(["sweep", str(p), "--dry-run"]) == 0
+    assert capsys.readouterr().out.count("run0000") == 6
+
+
+def test_metric_language():
+    m = parse_metric("d", "mean(hypot(ref.pose[0]-kf.pose[0], ref.pose[1]-kf.pose[1]))")
+    assert [str(s) for s in m.signals] == ["ref.pose[0]", "kf.pose[0]", "ref.pose[1]",
+                                           "kf.pose[1]"]
+    for bad in ["__import__('os')", "max(plant.y).real", "plant.y", "exp(plant.y)",
+                "max(plant.y if 1 else 2)", "max(x)", "max(plant.y[-1])", "'a'",
+                "max(plant.y, key=1)", "lambda: 1", "max(plant.y)[0]"]:
+        with pytest.raises(MetricError):
+            parse_metric("m", bad)
+
+    class S:
+        def __init__(self, t, **f):
+            self.t, self.fields = np.asarray(t, float), {k: np.asarray(v, float) for k, v in f.items()}
+
+        def __getitem__(self, k):
+            return self.fields[k]
+    sig = {"a.y": S([0, 1, 2, 3], value=[1, -4, 2, 3]), "b.p": S([0, 1, 2, 3], x=[0, 0, 0, 0],
+                                                                 y=[3, 3, 3, 3])}
+    ev = lambda text, w=(0.0, None): parse_metric("m", text, w).evaluate(sig)  # noqa: E731
+    assert ev("max(abs(a.y))") == 4 and ev("final(a.y)") == 3 and ev("min(a.y)") == -4
+    assert ev("rms(a.y)") == pytest.approx(np.sqrt((1 + 16 + 4 + 9) / 4))
+    assert ev("mean(a.y)", (1.5, 3)) == 2.5
+    assert ev("mean(hypot(b.p[0] + 4, b.p.y)) * 2 - 1") == 9
+
+
+BAD = [
+    ("grid: {gain.kk: [1]}\n", "s.yaml:2:8", "unknown parameter"),
+    ("grid: {nosuch.k: [1]}\n", "s.yaml:2:8", "no block named"),
+    ("grid: {parameters.kq: [1]}\n", "s.yaml:2:8", "no shared parameter"),
+    ("grid: {gain.k: []}\n", "s.yaml:2:16", "non-empty list"),
+    ("samples: {n: 2, params: {gain.k: {uniform: [2, 1]}}}\n", "s.yaml:2:44", "low < high"),
+    ("samples: {n: 2, params: {gain.k: {normal: [1]}}}\n", "s.yaml:2:43", "two numbers"),
+    ("samples: {n: 2, params: {gain.k: {gamma: [1, 2]}}}\n", "s.yaml:2:34", "one distribution"),
+    ("metrics: {m: max(nosuch.y)}\n", "s.yaml:2:14", "no block named"),
+    ("metrics: {m: max(add.y)}\n", "s.yaml:2:14", "not recorded"),
+    ("metrics: {m: maxx(gain.y)}\n", "s.yaml:2:14", "unknown function"),
+    ("metrics: {m: eval(gain.y)}\n", "s.yaml:2:14", "unknown function"),
+    ("grdi: {gain.k: [1]}\n", "s.yaml:2:1", "did you mean 'grid'"),
+]
+
+
+@pytest.mark.parametrize("text,where,message", BAD)
+def test_bad_input_one_line_exit_2(tmp_path, capsys, text, where, message):
+    extra = "" if text.startswith("metrics") else "metrics: {m: max(gain.y)}\n"
+    p = _sweep(tmp_path, BODY + text + extra)
+    assert main(["sweep", str(p), "--dry-run"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and where in err[0] and message in err[0], err
+
+
+def test_unreachable_scheduler_fails_fast(capsys):
+    t0 = time.monotonic()
+    assert main(["sweep", str(DATA / "grid.yaml"), "--scheduler", "tcp://127.0.0.1:9",
+                 "-o", "/tmp/never"]) == 2
+    assert time.monotonic() - t0 < 10
+    assert "cannot reach the Dask scheduler" in capsys.readouterr().err
+
+
+def test_schema_is_current():
+    shipped = json.loads((ROOT / "docs" / "sweep.schema.json").read_text())
+    assert shipped == sweep_schema(), "regenerate: python -m cosim.sweep.spec > docs/sweep.schema.json"
+
+
+def test_shipped_sweeps_validate():
+    jsonschema = pytest.importorskip("jsonschema")
+    import yaml
+    for p in sorted((ROOT / "diagrams" / "sweeps").glob("*.yaml")):
+        jsonschema.validate(yaml.safe_load(p.read_text()), sweep_schema())
+        from cosim.sweep import prepare
+        spec, runs = prepare(p)
+        assert runs and spec.metrics
