@@ -1,0 +1,80 @@
+"""Sweep scaling: 40 runs of a short diagram with 1 and 2 workers, on the local process pool
+and on a Dask LocalCluster; and the per-run overhead for a diagram of 1 s simulated time.
+
+    python bench/sweep_scaling.py            # prints ratios (one run)
+
+The short diagram is tests/cosim/sweep/data/noise.yaml at a finer step (so a run does real
+work); "overhead" is the wall time of a sweep run (load, run, trace, read back, metrics,
+results) minus the bare ``cosim.run`` of the same model without a trace.
+"""
+from __future__ import annotations
+
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import cosim
+from cosim.sweep import run_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+DIAGRAM = ROOT / "tests" / "cosim" / "sweep" / "data" / "noise.yaml"
+RUNS = 40
+SWEEP = f"""name: bench
+diagram: {DIAGRAM}
+set: {{simulation.step: 0.0002, simulation.stop_time: 1.0, record.every: 0.01}}
+repeat: {RUNS}
+metrics: {{peak: max(abs(gain.y)), avg: mean(gain.y)}}
+"""
+
+
+def timed(sweep: Path, out: Path, workers: int, scheduler: str | None) -> float:
+    t0 = time.perf_counter()
+    res = run_sweep(sweep, out, workers=workers, scheduler=scheduler)
+    wall = time.perf_counter() - t0
+    assert all(r["status"] == "ok" for r in res.rows), res.rows[0]
+    return wall
+
+
+def main() -> int:
+    tmp = Path(tempfile.mkdtemp(prefix="cosim-bench-sweep-"))
+    sweep = tmp / "bench.yaml"
+    sweep.write_text(SWEEP, encoding="utf-8")
+    model_sets = ["simulation.step=0.0002", "simulation.stop_time=1.0"]
+    bare = []
+    for _ in range(5):
+        m = cosim.check(cosim.load(DIAGRAM, model_sets))
+        t0 = time.perf_counter()
+        cosim.run(m)
+        bare.append(time.perf_counter() - t0)
+    bare_s = statistics.median(bare)
+    local1 = timed(sweep, tmp / "l1", 1, None)
+    local2 = timed(sweep, tmp / "l2", 2, None)
+    have_dask = True
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        have_dask = False
+    if have_dask:
+        dask1 = timed(sweep, tmp / "d1", 1, "local")
+        dask2 = timed(sweep, tmp / "d2", 2, "local")
+    per_run = local1 / RUNS
+    print(f"{RUNS} runs of {DIAGRAM.name} (1 s simulated, h = 0.2 ms); bare cosim.run "
+          f"{bare_s * 1e3:.0f} ms")
+    print(f"local pool: 1 worker {local1:.2f} s, 2 workers {local2:.2f} s -> "
+          f"speed-up {local1 / local2:.2f}x")
+    if have_dask:
+        print(f"Dask LocalCluster (incl. cluster start): 1 worker {dask1:.2f} s, 2 workers "
+              f"{dask2:.2f} s -> speed-up {dask1 / dask2:.2f}x")
+        print(f"Dask / local pool: 1 worker {dask1 / local1:.2f}, 2 workers {dask2 / local2:.2f}")
+    else:
+        print("Dask: not installed (pip install 'wmr-cosim[dask]')")
+    print(f"per-run overhead (1 worker): {(per_run - bare_s) * 1e3:.0f} ms = "
+          f"{(per_run - bare_s) / bare_s:.2f} of the bare run ({per_run * 1e3:.0f} ms per "
+          "sweep run)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
