@@ -139,17 +139,20 @@ def hand_loop(stop: float) -> tuple[float, list]:
     return time.perf_counter() - t0, list(B["plant"].pose)
 
 
-def engine(stop: float) -> tuple[float, list]:
-    model = elaborate(load(DIAGRAM, [f"simulation.stop_time={stop}"]))
+def engine(stop: float, extra=()) -> tuple[float, list]:
+    model = elaborate(load(DIAGRAM, [f"simulation.stop_time={stop}", *extra]))
     sim = Simulation(model)
     t0 = time.perf_counter()
     sim.run()
     return time.perf_counter() - t0, list(sim.buffer("plant", "pose"))
 
 
-def block_costs() -> list[tuple[str, float]]:
+FADING = ["kf.covariance=fading_memory"]   # today's eq 35 form before issue 12
+
+
+def block_costs(extra=()) -> list[tuple[str, float]]:
     """us per call of each robot block's per-step methods, at a state reached by a short run."""
-    model = elaborate(load(DIAGRAM, ["simulation.stop_time=2"]))
+    model = elaborate(load(DIAGRAM, ["simulation.stop_time=2", *extra]))
     sim = Simulation(model)
     sim.run()
     blk = {n: node.block for n, node in model.nodes.items()}
@@ -166,6 +169,10 @@ def block_costs() -> list[tuple[str, float]]:
     cost("afc output", lambda: blk["afc"].output(1.0))
     cost("kf update", lambda: blk["kf"].update(1.0), 2000)
     cost("kf output", lambda: blk["kf"].output(1.0))
+    fm = elaborate(load(DIAGRAM, ["simulation.stop_time=2", *FADING]))
+    Simulation(fm).run()
+    kf_fm = fm.nodes["kf"].block
+    cost("kf update (fading_memory)", lambda: kf_fm.update(1.0), 2000)
     if fz is not None and "fuzzy" in fz.nodes:
         s2 = Simulation(fz)
         s2.run()
@@ -184,7 +191,7 @@ def main(argv=None) -> int:
     ap.add_argument("--stop-time", type=float, default=10.0)
     args = ap.parse_args(argv)
     for label, us in block_costs():
-        print(f"{label:<18} {us:8.2f} us/call")
+        print(f"{label:<26} {us:8.2f} us/call")
     t_hand, pose_hand = hand_loop(args.stop_time)
     t_eng, pose_eng = engine(args.stop_time)
     n = int(round(args.stop_time / 1e-3))
@@ -192,6 +199,9 @@ def main(argv=None) -> int:
     print(f"RAC-AFC-KF diagram, {n} steps: hand loop {t_hand / n * 1e6:.1f} us/step, engine "
           f"{t_eng / n * 1e6:.1f} us/step, ratio {t_eng / t_hand:.2f}x (target <= 2.0x); "
           f"final pose difference {diff:.1e} m")
+    t_fm, _ = engine(args.stop_time, FADING)
+    print(f"RAC-AFC-KF diagram, engine: adaptive KF {t_eng / n * 1e6:.1f} us/step, "
+          f"fading_memory KF {t_fm / n * 1e6:.1f} us/step")
     return 0 if diff < 1e-9 else 1
 
 

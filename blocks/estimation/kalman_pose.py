@@ -1,4 +1,4 @@
-"""Kalman filter of the pose with exponentially weighted covariances (eq 31-39)."""
+"""Kalman filter of the pose with exponentially weighted covariances (eq 31-39, eq 35)."""
 from __future__ import annotations
 
 import math
@@ -24,9 +24,20 @@ class KalmanPose(Block):
     paper leaves it open); P^- = P + Q_k. Update (eq 33, 36, 37, 39) with C = I:
     K = P^- (P^- + R_k)^-1, q = q^- + K (z - q^-), P = (I - K) P^- (filterpy's Joseph
     form, equal for this optimal K).
-    eq 35: Q_k = Q xi^(-k-1), R_k = R xi^(-k-1), k = 0 at the first update. Run in the
-    exactly equivalent scaled form P~ = xi^(k+1) P (no underflow): P~^- = xi P~ + Q and
-    R in place of R_k give the same K and q (filterpy's fading memory, alpha = sqrt(xi)).
+    eq 35 has two readings (param covariance, docs/estimation-and-sensors.md):
+    - "adaptive" (default): the paper's text, "exponentially weighted moving averages were
+      used to estimate the ... covariance from the noisy measurements" (ref 33). Before each
+      update the measurement covariance is estimated from the innovation nu = z - q^- as an
+      EWMA whose weights fall as xi^(-j) with the age j of the sample (eq 35's xi^(-k-1)):
+      R^_k = (1 - d_k) R^_(k-1) + d_k (nu_k^2 - P^-_k) per element (E[nu nu^T] = P^- + R
+      with C = I), d_k = 1 / w_k, w_k = w_(k-1) / xi + 1, w_(-1) = prior_weight (R as a
+      prior worth that many samples). xi = 1 is the running mean; a larger xi forgets
+      faster. w saturates at xi / (xi - 1): no power of xi is formed, nothing underflows.
+      R^ is floored at r_floor. With adapt_q, Q^ is estimated the same way from the
+      correction (K nu)^2 (Mohamed-Schwarz residual form) for the next predict.
+    - "fading_memory": Q_k = Q xi^(-k-1), R_k = R xi^(-k-1) taken literally, run in the
+      exactly equivalent scaled form P~ = xi^(k+1) P (no underflow): P~^- = xi P~ + Q and
+      R in place of R_k give the same K and q (filterpy's fading memory, alpha = sqrt(xi)).
     update(t) predicts with u(t) (the mean velocity over the last period) and corrects with
     z(t); output shows that estimate of the pose at t from t + T on (one sample late).
     The heading innovation is wrapped to (-pi, pi] (param wrap_innovation). A non-finite
@@ -42,8 +53,10 @@ class KalmanPose(Block):
     )
     outputs = (
         Port("pose", size=3, doc="estimated x [m], y [m], phi [rad]", elements=POSE),
-        Port("variance", size=3, doc="diagonal of the scaled covariance P~ [m^2, m^2, rad^2]",
-             elements=POSE),
+        Port("variance", size=3, doc="diagonal of P (fading_memory: of the scaled P~) "
+             "[m^2, m^2, rad^2]", elements=POSE),
+        Port("r_estimate", size=3, doc="diagonal of the R used in the last update (adaptive: "
+             "the EWMA estimate) [m^2, m^2, rad^2]", elements=POSE),
     )
     params = (
         Param("Q", kind="vector", default=[0.001] * 3,
@@ -51,7 +64,20 @@ class KalmanPose(Block):
         Param("R", kind="vector", default=[1.0] * 3,
               doc="diagonal of the measurement covariance R (eq 35)", size=3),
         Param("xi", kind="float", default=3.0,
-              doc="forgetting factor xi of eq 35 (1 = constant Q, R)", low=1.0),
+              doc="forgetting factor xi of eq 35 (adaptive: weight xi^-age; 1 = running mean)",
+              low=1.0),
+        Param("covariance", kind="choice", default="adaptive",
+              choices=("adaptive", "fading_memory"),
+              doc="eq 35 read as an innovation EWMA estimate of R (adaptive) or as the "
+                  "literal scaling of Q and R by xi^(-k-1) (fading_memory)"),
+        Param("adapt_q", kind="bool", default=False,
+              doc="adaptive: also estimate Q from the corrections (K nu)^2"),
+        Param("prior_weight", kind="float", default=1.0, low=0.0,
+              doc="adaptive: weight of the initial R (and Q), in samples"),
+        Param("r_floor", kind="vector", default=[1e-8] * 3, low=0.0, size=3,
+              doc="adaptive: lower bound of the R estimate (keeps P^- + R invertible)"),
+        Param("q_floor", kind="vector", default=[1e-12] * 3, low=0.0, size=3,
+              doc="adaptive with adapt_q: lower bound of the Q estimate"),
         OFFSET,
         replace(POSE0, doc="initial estimate [x m, y m, phi rad]"),
         Param("P0", kind="vector", default=[1.0] * 3,
@@ -81,13 +107,21 @@ class KalmanPose(Block):
         kf.H = np.eye(3)
         kf.B = np.zeros((3, 2))
         kf.B[2, 1] = self._T
-        kf.alpha = math.sqrt(self.xi)
+        self._adaptive = self.covariance == "adaptive"
+        kf.alpha = 1.0 if self._adaptive else math.sqrt(self.xi)
         self.kf = kf
+        self._b = 1.0 / self.xi
+        self._w = float(self.prior_weight)
+        self._r = [float(v) for v in self.R]
+        self._q = [float(v) for v in self.Q]
+        self._rf = [max(float(v), 1e-300) for v in self.r_floor]
+        self._qf = [float(v) for v in self.q_floor]
         self.steps = 0
         self._u = np.zeros((2, 1))
         self._z = np.zeros((3, 1))
         self._est = list(self.pose0)
         self._var = list(self.P0)
+        self._rest = list(self._r)
         self.output(0.0)
 
     def update(self, t: float) -> None:
@@ -108,7 +142,11 @@ class KalmanPose(Block):
             zphi = prior + math.pi - (math.pi - zphi + prior) % _TWO_PI
         zv = self._z
         zv[0, 0], zv[1, 0], zv[2, 0] = zx, zy, zphi
+        if self._adaptive:
+            self._adapt_r(zv)
         kf.update(zv)
+        if self._adaptive and self.adapt_q:
+            self._adapt_q()
         self.steps += 1
         est = kf.x[:, 0].tolist()
         var = kf.P.diagonal().tolist()
@@ -117,9 +155,34 @@ class KalmanPose(Block):
         self._est[:] = est
         self._var[:] = var
 
+    def _adapt_r(self, zv) -> None:
+        """eq 35 as an EWMA of the innovations: R^ = (1 - d) R^ + d (nu^2 - P^-), d = 1/w."""
+        kf = self.kf
+        self._w = w = self._w * self._b + 1.0
+        d = 1.0 / w
+        x, P, R, r, rf = kf.x, kf.P, kf.R, self._r, self._rf
+        for i in range(3):
+            nu = zv[i, 0] - x[i, 0]
+            v = r[i] + d * (nu * nu - P[i, i] - r[i])
+            r[i] = v if v > rf[i] else rf[i]
+            R[i, i] = r[i]
+        self._rest[:] = r
+
+    def _adapt_q(self) -> None:
+        """Q^ = (1 - d) Q^ + d (K nu)^2 (residual form), used by the next predict."""
+        kf = self.kf
+        d = 1.0 / self._w
+        dx = kf.y if kf.K is None else kf.K @ kf.y
+        q, qf, Q = self._q, self._qf, kf.Q
+        for i in range(3):
+            v = q[i] + d * (dx[i, 0] * dx[i, 0] - q[i])
+            q[i] = v if v > qf[i] else qf[i]
+            Q[i, i] = q[i]
+
     def output(self, t: float) -> None:
         self.pose[:] = self._est
         self.variance[:] = self._var
+        self.r_estimate[:] = self._rest
 
     def _diverged(self, est: list[float], var: list[float]) -> None:
         for name in ("u", "z"):
