@@ -17,19 +17,21 @@ CONTROLLERS: dict[str, str] = {
     "rac_afc": "RAC-AFC",
     "rac_afc_kf": "RAC-AFC-KF",
     "rac_afc_delayed": "RAC-AFC (delayed AFC)",
+    "rac_afc_measured": "RAC-AFC (measured AFC: K_t i, eq 30 filtered)",
 }
 DISTURBANCES: dict[str, str] = {
     "none": "no disturbance",
     "constant": "constant 0.1 N m",
     "harmonic": "1e4 sin t, 1e4 cos t N m",
     "harmonic2": "1e4 cos t, 1e4 sin(t + pi/2) N m",
+    "harmonic_paper_scale": "0.24 sin t, 0.24 cos t N m (paper scale)",
 }
 
 QUICK_STOP_TIME = 10.0
 """Stop time of ``--cases quick`` unless ``--stop-time`` says otherwise [s]."""
 STEP_STUDY_STOP_TIME = 10.0
 STEP_STUDY_STEPS = (1e-3, 5e-4, 2.5e-4)
-STEP_STUDY_CONTROLLERS = ("rac_afc", "rac_afc_delayed")
+STEP_STUDY_CONTROLLERS = ("rac_afc", "rac_afc_delayed", "rac_afc_measured")
 STEP_STUDY_DISTURBANCES = ("constant", "harmonic")
 
 
@@ -65,7 +67,8 @@ class Case:
 
 
 ALL: tuple[Case, ...] = tuple(
-    [Case(c, d) for c in CONTROLLERS for d in ("none", "constant", "harmonic")]
+    [Case(c, d) for c in CONTROLLERS
+     for d in ("none", "constant", "harmonic", "harmonic_paper_scale")]
     + [Case("rac_afc", "harmonic2")])
 BY_NAME: dict[str, Case] = {c.name: c for c in ALL}
 QUICK_NAMES = ("rac_none", "rac_harmonic", "afc_none", "rac_afc_none", "rac_afc_harmonic",

@@ -7,4 +7,5 @@ TABLE: dict[str, str] = {
     "camera_pose": "blocks.sensors.camera:CameraPose",
     "pose_measurement": "blocks.sensors.pose_measurement:PoseMeasurement",
     "torque_from_speed": "blocks.sensors.torque_from_speed:TorqueFromSpeed",
+    "torque_from_current": "blocks.sensors.torque_from_current:TorqueFromCurrent",
 }

@@ -13,11 +13,14 @@ from wmr_study.runner import case_jobs, run_jobs
 
 STOP = 10.0
 DISTURBANCES = ("none", "constant", "harmonic")
+MEASURED_DISTURBANCES = ("none", "constant", "harmonic_paper_scale")
 
 
 @pytest.fixture(scope="module")
 def errors(tmp_path_factory):
     cases = [Case(c, d) for c in ("rac", "afc", "rac_afc") for d in DISTURBANCES]
+    cases += [Case(c, d) for c in ("rac", "rac_afc_measured") for d in MEASURED_DISTURBANCES
+              if (c, d) != ("rac", "none") and (c, d) != ("rac", "constant")]
     done = run_jobs(case_jobs(cases, tmp_path_factory.mktemp("ordering"), STOP), workers=2)
     out = {}
     for name, r in done.items():
@@ -49,3 +52,15 @@ def test_afc_based_errors_barely_change_under_disturbance(errors, ctrl, d):
 def test_rac_error_grows_with_the_disturbance(errors):
     assert errors["rac_constant"] > errors["rac_none"]
     assert errors["rac_harmonic"] > errors["rac_constant"]   # inf: it diverges
+
+
+@pytest.mark.parametrize("d", MEASURED_DISTURBANCES)
+def test_rac_is_far_behind_the_measured_afc(errors, d):
+    """The realisable chain (K_t i and eq 30 from encoder counts, filtered) keeps the
+    paper's ordering RAC >> RAC-AFC with no, constant and paper-scale harmonic disturbance
+    (the 1e4 N m case is beyond any chain with a measurement delay: docs/study.md).
+    With no disturbance the margin is smallest: encoder quantisation through eq 30 sets the
+    measured form's floor."""
+    e = errors[f"rac_afc_measured_{d}"]
+    assert math.isfinite(e)
+    assert errors[f"rac_{d}"] >= 3 * e             # measured (10 s): 4.9x none, >10x others

@@ -1,0 +1,2 @@
+extends: _rac_afc_measured.yaml
+name: rac-afc-measured-none
