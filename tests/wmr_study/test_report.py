@@ -120,7 +120,7 @@ def test_bad_numbers_are_exit_2(tmp_path):
 
 
 def test_selection():
-    assert len(select("all").cases) == 16 and select("all").step_study
+    assert len(select("all").cases) == 25 and select("all").step_study   # 6 x 4 + harmonic2
     q = select("quick")
     assert q.stop_time == cases.QUICK_STOP_TIME and not q.step_study
     assert select("quick", 3.0).stop_time == 3.0
