@@ -10,7 +10,7 @@ BIN := $(VENV)/bin
 $(BIN)/cosim: pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[test,report]'
 	touch $(BIN)/cosim
 
 setup: $(BIN)/cosim

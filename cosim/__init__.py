@@ -2,17 +2,36 @@
 
 The engine knows nothing of robots; blocks depend on :mod:`cosim.block`, never the reverse.
 The names below are the public API (see docs/api.md); everything else may change.
+
+The contract (:mod:`cosim.block`) and the errors load with the package; the rest (numpy,
+the master, recording) loads on first use of a name, so that ``cosim --help`` starts fast.
 """
 __version__ = "0.1.0"
 
-from .api import check, load, run
 from .block import BASE, CONTINUOUS, INHERIT, REQUIRED, Block, Param, Port, RunContext
-from .diagram import DiagramSpec
-from .model import Model
 from .errors import (BlockError, BuildError, CosimError, DiagramError, FmiCallError,
                      InputError, Location, ParameterError, Problem, RunError, TraceError)
-from .master import RunResult, Simulation
-from .runner import RunSummary
+
+_LAZY = {
+    "check": "api", "load": "api", "run": "api",
+    "DiagramSpec": "diagram", "Model": "model",
+    "RunResult": "master", "Simulation": "master", "RunSummary": "runner",
+}
+
+
+def __getattr__(name: str):
+    """The heavier public names, imported when first used (PEP 562)."""
+    if name in _LAZY:
+        import importlib
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "__version__",

@@ -25,67 +25,172 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="cosim", description="Run YAML block diagrams; write MCAP traces.")
+_FMT = argparse.RawDescriptionHelpFormatter
+
+# Commands of other packages (``cosim.commands`` entry points) are loaded only when used or
+# when the whole parser is needed (completion); ``cosim --help`` lists them from this table.
+PLUGIN_HELP = {
+    "fmu": "build and inspect FMUs",
+    "report": "run the paper's controller comparison, write tables and figures",
+    "plan": "plan a path through a roundabout (no simulation)",
+}
+# One example per command, shown at the end of its --help.
+EXAMPLES = {
+    "run": "cosim run diagrams/demo.yaml -o traces/demo.mcap --set parameters.kp=60",
+    "validate": "cosim validate diagrams/*.yaml --schedule",
+    "explain": "cosim explain diagrams/demo.yaml",
+    "blocks": "cosim blocks transfer_fn",
+    "schema": "cosim schema -o diagram.schema.json",
+    "examples": "cosim examples my-study && cosim run my-study/diagrams/demo.yaml",
+    "trace": "cosim trace info traces/demo.mcap",
+    "trace info": "cosim trace info traces/demo.mcap",
+    "trace export": "cosim trace export traces/demo.mcap -o demo.csv --topics /plant/y",
+    "trace recover": "cosim trace recover traces/killed.mcap",
+    "trace layout": "cosim trace layout traces/roundabout_rac_afc_kf.mcap -o layout.json",
+    "compare": "cosim compare a.mcap b.mcap --tolerance 1e-9",
+    "completion": "cosim completion bash > ~/.local/share/bash-completion/completions/cosim",
+    "fmu": "cosim fmu build fmus/dc_motor",
+    "fmu build": "cosim fmu build fmus/dc_motor -o out/",
+    "fmu info": "cosim fmu info fmus/dc_motor",
+    "report": "cosim report --cases quick -o reports/quick",
+    "plan": "cosim plan --traffic left --png plan.png",
+}
+
+
+def _add(sub, name: str, help: str, description: str | None = None, prog: str = ""):
+    """A sub-command with its one-line help, a description and an example."""
+    key = f"{prog} {name}".strip()
+    return sub.add_parser(name, help=help, description=description or _sentence(help),
+                          epilog=f"example:\n  {EXAMPLES[key]}" if key in EXAMPLES else None,
+                          formatter_class=_FMT)
+
+
+def _sentence(text: str) -> str:
+    return text[:1].upper() + text[1:] + ("" if text.endswith(".") else ".")
+
+
+def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
+    """The whole parser. ``plugins``: True loads every plugin command, a name loads that one
+    only (the others appear as stubs listed in ``cosim --help``), False loads none."""
+    p = _Parser(prog="cosim", formatter_class=_FMT,
+                description="Run YAML block diagrams (Python blocks and FMUs) with a fixed-step "
+                            "master; write MCAP traces for Foxglove.",
+                epilog="examples:\n  cosim run diagrams/demo.yaml -o traces/demo.mcap\n"
+                       "  cosim examples my-study      # editable copies of the diagrams\n"
+                       "exit codes: 0 ok, 1 the run failed, 2 bad input, 130 Ctrl-C, "
+                       "143 SIGTERM\n`cosim COMMAND --help` describes each command.")
     p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     p.add_argument("--version", action="version", version=f"wmr-cosim {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
-    r = sub.add_parser("run", help="run a diagram and write its MCAP trace")
+    r = _add(sub, "run", "run a diagram and write its MCAP trace",
+             "Run a diagram and write its MCAP trace. Ctrl-C or SIGTERM stop the run at the "
+             "next step boundary; the trace is finished (exit 130 or 143).")
     r.add_argument("diagram", help="diagram YAML file")
     r.add_argument("-o", "--output", help="trace file (default: traces/<diagram>.mcap)")
     _add_set(r)
     r.add_argument("--stop-time", type=_nonneg_float, help="override simulation.stop_time [s]")
     r.add_argument("--no-record", action="store_true", help="run without writing a trace")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    _add_no_modules(r)
     r.set_defaults(func=cmd_run)
 
-    v = sub.add_parser("validate", help="check diagrams without running them")
+    v = _add(sub, "validate", "check diagrams without running them",
+             "Check diagrams without running them: one line per problem, exit 2 if any. "
+             "Python modules a diagram loads (modules:) are listed.")
     v.add_argument("diagrams", nargs="+", help="diagram YAML files")
     _add_set(v)
     v.add_argument("--schedule", action="store_true",
                    help="also print the execution order and every one-step delay")
+    _add_no_modules(v)
     v.set_defaults(func=cmd_validate)
 
-    e = sub.add_parser("explain", help="print the execution order and one-step delays")
-    e.add_argument("diagram")
+    e = _add(sub, "explain", "print the execution order and one-step delays")
+    e.add_argument("diagram", help="diagram YAML file")
     _add_set(e)
+    _add_no_modules(e)
     e.set_defaults(func=cmd_explain)
 
-    b = sub.add_parser("blocks", help="list block types, or describe one")
+    b = _add(sub, "blocks", "list block types, or describe one",
+             "List the block types (built in, from packages), or describe one: ports, "
+             "parameters, units.")
     b.add_argument("type", nargs="?", help="block type to describe")
     b.set_defaults(func=cmd_blocks)
 
-    s = sub.add_parser("schema", help="print the JSON Schema of the diagram format")
+    s = _add(sub, "schema", "print the JSON Schema of the diagram format",
+             "Print the JSON Schema of the diagram format (for editors' YAML support).")
     s.add_argument("-o", "--output", help="write to this file instead of stdout")
     s.set_defaults(func=cmd_schema)
 
-    t = sub.add_parser("trace", help="inspect, export or recover a trace")
+    x = _add(sub, "examples", "copy the example diagrams and FMU sources into a folder",
+             "Copy the shipped example diagrams (diagrams/) and FMU sources (fmus/) into "
+             "FOLDER, to run and edit them. Relative paths inside them keep working.")
+    x.add_argument("folder", nargs="?", default="cosim-examples",
+                   help="destination folder (default: cosim-examples)")
+    x.add_argument("--force", action="store_true", help="overwrite files already there")
+    x.set_defaults(func=cmd_examples)
+
+    t = _add(sub, "trace", "inspect, export, recover a trace or write its Foxglove layout")
     tsub = t.add_subparsers(dest="trace_command", metavar="ACTION", parser_class=_Parser)
-    ti = tsub.add_parser("info", help="channels, message counts, time range, metadata")
-    ti.add_argument("trace")
+    ti = _add(tsub, "info", "channels, message counts, time range, metadata", prog="trace")
+    ti.add_argument("trace", help="MCAP trace")
     ti.set_defaults(func=cmd_trace_info)
-    te = tsub.add_parser("export", help="export signals to CSV")
-    te.add_argument("trace")
+    te = _add(tsub, "export", "export signals to CSV", prog="trace")
+    te.add_argument("trace", help="MCAP trace")
     te.add_argument("-o", "--output", help="CSV file (default: TRACE with .csv)")
     te.add_argument("--topics", nargs="+", help="only these topics")
     te.set_defaults(func=cmd_trace_export)
-    tr = tsub.add_parser("recover", help="rebuild a trace cut short (killed run)")
-    tr.add_argument("trace")
+    tr = _add(tsub, "recover", "rebuild a trace cut short (killed run)", prog="trace")
+    tr.add_argument("trace", help="MCAP trace")
     tr.add_argument("-o", "--output", help="recovered file (default: TRACE.recovered.mcap)")
     tr.set_defaults(func=cmd_trace_recover)
+    tl = _add(tsub, "layout", "write a Foxglove layout matching a trace's topics",
+              "Write a Foxglove layout (JSON) for a trace: a 3D panel with the map, plan and "
+              "poses it holds, plots of its signals and the log. Import it in Foxglove with "
+              "Layouts > Import from file (docs/foxglove.md).", prog="trace")
+    tl.add_argument("trace", help="MCAP trace")
+    tl.add_argument("-o", "--output", help="layout file (default: TRACE with .layout.json)")
+    tl.set_defaults(func=cmd_trace_layout)
     t.set_defaults(func=lambda a: _need(t))
 
-    c = sub.add_parser("compare", help="largest difference per signal between two traces")
-    c.add_argument("trace_a")
-    c.add_argument("trace_b")
+    c = _add(sub, "compare", "largest difference per signal between two traces")
+    c.add_argument("trace_a", help="MCAP trace")
+    c.add_argument("trace_b", help="MCAP trace")
     c.add_argument("--topics", nargs="+", help="only these topics")
     c.add_argument("--tolerance", type=_nonneg_float,
                    help="exit 1 if any absolute difference exceeds this")
     c.set_defaults(func=cmd_compare)
 
-    _register_plugins(sub)
+    k = _add(sub, "completion", "print a shell completion script (bash, zsh, tcsh)",
+             "Print a shell completion script for cosim, generated from this parser (shtab).")
+    k.add_argument("shell", choices=("bash", "zsh", "tcsh"), help="the shell")
+    k.set_defaults(func=cmd_completion)
+
+    _register_plugins(sub, plugins)
+    _polish(p, type(sub))
     return p
+
+
+def _add_no_modules(p) -> None:
+    p.add_argument("--no-modules", action="store_true",
+                   help="refuse diagrams that load Python modules (modules:); for untrusted "
+                        "diagrams")
+
+
+def _polish(parser, subparsers_type, prog: str = "") -> None:
+    """Every sub-command of plugins too: a description and an example in its --help."""
+    for action in parser._actions:
+        if not isinstance(action, subparsers_type):
+            continue
+        helps = {a.dest: a.help for a in action._choices_actions}
+        for name, sp in action.choices.items():
+            key = f"{prog} {name}".strip()
+            if not sp.description and helps.get(name):
+                sp.description = _sentence(helps[name])
+            if not sp.epilog and key in EXAMPLES:
+                sp.epilog = f"example:\n  {EXAMPLES[key]}"
+                sp.formatter_class = _FMT
+            _polish(sp, subparsers_type, key)
 
 
 def _add_set(p) -> None:
@@ -108,34 +213,47 @@ def _need(parser) -> int:
     return EXIT_BAD_INPUT
 
 
-def _register_plugins(sub) -> None:
-    try:
-        from .fmu.cli import register as register_fmu
-    except ImportError:
-        register_fmu = None
-    if register_fmu is not None:
-        register_fmu(sub)
+def _plugin_points() -> dict[str, object]:
+    points = {"fmu": None}  # the engine's own (cosim.fmu.cli)
     for ep in sorted(entry_points(group="cosim.commands"), key=lambda e: e.name):
+        points.setdefault(ep.name, ep)
+    return points
+
+
+def _register_plugins(sub, which: str | bool = True) -> None:
+    for name, ep in _plugin_points().items():
+        if which is not True and which != name:  # not needed now: a stub in the listing
+            stub = sub.add_parser(name, help=PLUGIN_HELP.get(name, f"(from {ep and ep.value})"),
+                                  add_help=False)
+            stub.set_defaults(func=lambda a, s=stub: _need(s))
+            continue
         try:
-            ep.load()(sub)
+            if ep is None:
+                from .fmu.cli import register
+            else:
+                register = ep.load()
+            register(sub)
         except Exception as exc:  # a broken plugin must not break the CLI
-            print(f"cosim: warning: command plugin {ep.name!r} failed to load: {exc}",
+            print(f"cosim: warning: command plugin {name!r} failed to load: {exc}",
                   file=sys.stderr)
 
 
 # -- commands ---------------------------------------------------------------------------
-def _load_model(path: str, overrides: list[str], stop_time: float | None = None):
+def _load_model(path: str, overrides: list[str], stop_time: float | None = None,
+                no_modules: bool = False):
     from .diagram import load
     from .elaborate import elaborate
     sets = list(overrides)
     if stop_time is not None:
         sets.append(f"simulation.stop_time={stop_time!r}")
-    return elaborate(load(path, sets))
+    spec = load(path, sets)
+    spec.allow_modules = not no_modules
+    return elaborate(spec)
 
 
 def cmd_run(args) -> int:
     from .runner import run_diagram
-    model = _load_model(args.diagram, args.set, args.stop_time)
+    model = _load_model(args.diagram, args.set, args.stop_time, args.no_modules)
     out = None if args.no_record else (args.output or str(Path("traces") /
                                                           f"{Path(args.diagram).stem}.mcap"))
     if out is not None:
@@ -146,6 +264,8 @@ def cmd_run(args) -> int:
         for w in summary.result.warnings:
             print(f"cosim: warning: {w}", file=sys.stderr)
         print(summary.text())
+    if summary.stop_signal:  # issue 10: 130 on Ctrl-C, 143 on SIGTERM (trace finished)
+        return 128 + int(summary.stop_signal)
     return EXIT_OK if summary.result.completed else EXIT_FAILED
 
 
@@ -181,7 +301,9 @@ def cmd_validate(args) -> int:
     bad = 0
     for path in args.diagrams:
         try:
-            model = elaborate(load(path, args.set))
+            spec = load(path, args.set)
+            spec.allow_modules = not args.no_modules
+            model = elaborate(spec)
         except DiagramError as exc:
             bad += 1
             for p in exc.problems:
@@ -189,6 +311,9 @@ def cmd_validate(args) -> int:
             continue
         print(f"{path}: ok ({len(model.nodes)} blocks, {len(model.wires)} connections, "
               f"{model.n_steps} steps)")
+        for ref in spec.modules:  # code a diagram loads is always shown
+            types = sorted(t for t, m in spec.module_types.items() if m == ref.text)
+            print(f"  module {ref.text} ({ref.path or 'import'}): {', '.join(types)}")
         if args.schedule:
             from .explain import explain
             print(explain(model))
@@ -197,7 +322,7 @@ def cmd_validate(args) -> int:
 
 def cmd_explain(args) -> int:
     from .explain import explain
-    print(explain(_load_model(args.diagram, args.set)))
+    print(explain(_load_model(args.diagram, args.set, no_modules=args.no_modules)))
     return EXIT_OK
 
 
@@ -218,6 +343,48 @@ def cmd_schema(args) -> int:
         Path(args.output).write_text(text + "\n", encoding="utf-8")
     else:
         print(text)
+    return EXIT_OK
+
+
+def cmd_examples(args) -> int:
+    """Copy the shipped diagrams and FMU sources (package data) into a folder."""
+    import shutil
+    from importlib.resources import as_file, files
+    dest = Path(args.folder)
+    data = files("cosim") / "data"
+    skip = shutil.ignore_patterns("build", "__pycache__", "*.pyc", "*.fmu")
+    copied = []
+    for name in ("diagrams", "fmus"):
+        target = dest / name
+        if target.exists() and any(target.iterdir()) and not args.force:
+            raise InputError(f"{target} exists and is not empty (use --force to overwrite)")
+        with as_file(data / name) as src:
+            shutil.copytree(src, target, ignore=skip, dirs_exist_ok=True)
+        copied.append(sum(1 for f in target.rglob("*") if f.is_file()))
+    with as_file(data / "diagram.schema.json") as src:
+        shutil.copyfile(src, dest / "diagram.schema.json")
+    print(f"wrote {dest}/: diagrams/ ({copied[0]} files), fmus/ ({copied[1]} files), "
+          f"diagram.schema.json\ntry: cosim run {dest / 'diagrams' / 'demo.yaml'}")
+    return EXIT_OK
+
+
+def cmd_trace_layout(args) -> int:
+    import json
+    from .recording.layout import layout_for_trace
+    out = args.output or str(Path(args.trace).with_suffix("")) + ".layout.json"
+    layout = layout_for_trace(args.trace)
+    Path(out).write_text(json.dumps(layout, indent=2) + "\n", encoding="utf-8")
+    print(f"wrote {out} ({len(layout['configById'])} panels); import it in Foxglove: "
+          "Layouts > Import from file")
+    return EXIT_OK
+
+
+def cmd_completion(args) -> int:
+    try:
+        import shtab
+    except ImportError:
+        raise InputError("shell completion needs shtab: pip install shtab") from None
+    print(shtab.complete(build_parser(True), shell=args.shell))
     return EXIT_OK
 
 
@@ -255,7 +422,7 @@ def cmd_compare(args) -> int:
 # -- entry point ------------------------------------------------------------------------
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    parser = build_parser()
+    parser = build_parser(_plugins_needed(argv))
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
@@ -286,6 +453,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("cosim: interrupted", file=sys.stderr)
         return 130
+    except ImportError as exc:  # issue 10: an optional extra not installed -> one line
+        extra = _missing_extra(exc)
+        if extra is None or args.debug:
+            raise
+        print(f"cosim: error: {extra}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except BrokenPipeError:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
@@ -301,6 +474,30 @@ def main(argv: list[str] | None = None) -> int:
         print(f"cosim: internal error: {type(exc).__name__}: {_one_line(exc)} "
               f"(run with --debug for the traceback)", file=sys.stderr)
         return EXIT_FAILED
+
+
+# -- issue 10: optional extras, lazy plugins ----------------------------------------------
+EXTRAS = {"matplotlib": "report", "dask": "dask", "distributed": "dask", "PIL": "report"}
+"""Top-level module -> the extra of wmr-cosim that installs it."""
+
+
+def _missing_extra(exc: ImportError) -> str | None:
+    """'this needs matplotlib: pip install 'wmr-cosim[report]'' for a missing extra's module."""
+    name = (getattr(exc, "name", None) or "").partition(".")[0]
+    extra = EXTRAS.get(name)
+    if extra is None:
+        return None
+    return (f"this command needs {name}, from the optional extra [{extra}]: "
+            f"pip install 'wmr-cosim[{extra}]'")
+
+
+def _plugins_needed(argv: list[str]) -> str | bool:
+    """Which plugin commands to load: the one named on the command line; all of them for
+    ``completion``; none (stubs) otherwise, which keeps ``cosim --help`` fast."""
+    first = next((a for a in argv if not a.startswith("-")), None)
+    if first == "completion":
+        return True
+    return first if first in _plugin_points() else False
 
 
 def _one_line(exc: BaseException) -> str:

@@ -23,7 +23,7 @@ from .errors import DiagramError, Location, Problem
 from .solvers import METHODS
 from .yamlsrc import KEY, Marks, load_file, load_text
 
-TOP_KEYS = ("name", "description", "extends", "simulation", "parameters", "blocks",
+TOP_KEYS = ("name", "description", "extends", "modules", "simulation", "parameters", "blocks",
             "connections", "record")
 SIM_KEYS = ("step", "stop_time", "solver", "seed", "algebraic_loops")
 LOOP_KEYS = ("mode", "method", "tolerance", "max_iterations", "allow")
@@ -141,6 +141,9 @@ class DiagramSpec:
     texts: dict[str, str] = field(default_factory=dict)
     marks: Marks = field(default_factory=dict)
     problems: list[Problem] = field(default_factory=list)  # found while parsing
+    modules: list["ModuleRef"] = field(default_factory=list)  # user blocks (``modules:``)
+    allow_modules: bool = True  # False: refuse ``modules:`` (``--no-modules``)
+    module_types: dict[str, str] = field(default_factory=dict)  # type -> module, once loaded
 
     def where(self, *path) -> Location | None:
         return self.marks.get(tuple(path))
@@ -394,7 +397,41 @@ def parse(data: Any, marks: Marks, file: str, texts: dict[str, str] | None = Non
     blocks = _parse_blocks(data.get("blocks"), params, W, P)
     conns = _parse_connections(data.get("connections") or [], W, P)
     record = _parse_record(data.get("record"), W, P)
-    return DiagramSpec(name, file, sim, params, blocks, conns, record, texts or {}, marks, P)
+    spec = DiagramSpec(name, file, sim, params, blocks, conns, record, texts or {}, marks, P)
+    spec.modules = _parse_modules(data.get("modules"), W, P)
+    return spec
+
+
+@dataclass(frozen=True)
+class ModuleRef:
+    """One entry of ``modules:``: a ``.py`` file (``path``, resolved from the YAML file that
+    names it) or an importable module name (``path`` None)."""
+
+    text: str
+    path: Path | None
+    where: Location | None
+
+
+def _parse_modules(m, W, P) -> list[ModuleRef]:
+    if m is None:
+        return []
+    if not isinstance(m, list):
+        m = [m]
+    out = []
+    for i, item in enumerate(m):
+        where = W("modules", i) if ("modules", i) in W.marks else W("modules")
+        if not isinstance(item, str) or not item.strip():
+            P.append(Problem("a modules: entry is a .py file or a module name", where,
+                             hint="e.g. modules: [pendulum.py, mypkg.blocks]"))
+            continue
+        if item.endswith(".py") or "/" in item or os.sep in item:
+            out.append(ModuleRef(item, resolve_relative(sourced(item, where)), where))
+        elif re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*", item):
+            out.append(ModuleRef(item, None, where))
+        else:
+            P.append(Problem(f"modules: {item!r} is neither a .py file nor a module name",
+                             where, hint="e.g. modules: [pendulum.py, mypkg.blocks]"))
+    return out
 
 
 class _Where:
@@ -594,8 +631,49 @@ def _parse_blocks(b, params, W, P) -> dict[str, BlockSpec]:
         here = W(*path, "params") if (path + ("params",)) in W.marks else W.key(*path)
         pw = {k: W.marks.get(path + ("params", k), here) for k in raw}
         pw.update({(k, KEY): W.marks.get(path + ("params", k, KEY), pw[k]) for k in raw})
+        raw = {k: sourced(v, pw[k]) for k, v in raw.items()}
         out[name] = BlockSpec(name, btype, raw, spec.get("sample_time"), W.key(*path), pw)
     return out
+
+
+# -- path origins ------------------------------------------------------------------------
+class SourcedStr(str):
+    """A string parameter value that remembers the folder of the YAML file it is written in
+    (``base_dir``), so that a block resolves a relative path from that file, as ``extends``
+    is. Behaves as a plain ``str`` everywhere else. Values from ``--set`` or from text
+    (:func:`loads`) carry no folder: they are relative to the current directory."""
+
+    base_dir: Path | None = None
+
+    def __reduce__(self):
+        return (_sourced_str, (str(self), self.base_dir))
+
+
+def _sourced_str(text: str, base_dir) -> "SourcedStr":
+    s = SourcedStr(text)
+    s.base_dir = base_dir
+    return s
+
+
+def sourced(value: Any, where: Location | None) -> Any:
+    """``value`` tagged with the folder of the file ``where`` names (strings only)."""
+    if type(value) is not str or where is None or not where.file:
+        return value
+    f = Path(where.file)
+    if not f.is_file():
+        return value
+    return _sourced_str(value, f.resolve().parent)
+
+
+def resolve_relative(value: str | os.PathLike) -> Path:
+    """A path parameter as a path: absolute as given (``~`` expanded); relative from the
+    folder of the YAML file it is written in (:class:`SourcedStr`), else from the current
+    directory."""
+    p = Path(value).expanduser()
+    if p.is_absolute():
+        return p
+    base = getattr(value, "base_dir", None)
+    return (Path(base) if base is not None else Path.cwd()) / p
 
 
 def _merge_param_sources(raw, params, path, W, P, name) -> dict:

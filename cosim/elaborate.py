@@ -16,13 +16,13 @@ from .errors import DiagramError, ParameterError, Problem
 from .graph import Loop, describe_loop, find_loops, loop_allowed
 from .instance import coerce_params, instantiate
 from .model import Model, Node, Wire
-from .registry import Registry, default_registry
+from .registry import Registry, default_registry, with_modules
 from .yamlsrc import KEY
 
 
 def elaborate(spec: DiagramSpec, registry: Registry | None = None) -> Model:
     """Check ``spec`` completely and return the Model; raise DiagramError with all problems."""
-    reg = registry or default_registry()
+    reg = with_modules(spec, registry or default_registry())  # issue 10: ``modules:``
     P: list[Problem] = list(spec.problems)
     nodes = _make_nodes(spec, reg, P)
     conns, blocked = _check_endpoints(spec, nodes, P)

@@ -26,6 +26,7 @@ class RunSummary:
     result: RunResult
     trace: str | None
     channels: int = 0
+    stop_signal: int | None = None  # the signal that stopped the run, if one did
 
     def text(self) -> str:
         r = self.result
@@ -78,7 +79,8 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
             bar.close()
         if rec is not None:
             rec.finish()
-    return RunSummary(model, result, trace_path if rec else None, n_channels)
+    return RunSummary(model, result, trace_path if rec else None, n_channels,
+                      getattr(sim, "stop_signal", None))
 
 
 def open_trace(path: str, model: Model, channels: list[Channel], *,
@@ -115,6 +117,7 @@ def _install_stop_handlers(sim: Simulation):
         hits["n"] += 1
         if hits["n"] > 1:
             raise KeyboardInterrupt
+        sim.stop_signal = signum  # the CLI exits 128 + signum (130 Ctrl-C, 143 SIGTERM)
         sim.request_stop()
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
 

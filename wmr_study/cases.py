@@ -7,6 +7,7 @@ simulation.step=...``) to show how each form's residual error depends on h.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from importlib.resources import files
 from pathlib import Path
 
 from cosim import InputError
@@ -34,9 +35,10 @@ STEP_STUDY_DISTURBANCES = ("constant", "harmonic")
 
 
 def diagram_dir() -> Path:
-    """``diagrams/paper`` of the source tree (editable install), else of the current folder."""
-    here = Path(__file__).resolve().parents[1] / "diagrams" / "paper"
-    return here if here.is_dir() else Path("diagrams") / "paper"
+    """The paper's diagrams as shipped with the package (``cosim/data/diagrams/paper``, read
+    through :mod:`importlib.resources`; in a source checkout that folder links to
+    ``diagrams/``). A wheel installs them as plain files, so a ``Path`` is returned."""
+    return Path(str(files("cosim") / "data" / "diagrams" / "paper"))
 
 
 @dataclass(frozen=True)

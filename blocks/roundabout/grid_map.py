@@ -178,6 +178,14 @@ def _read_image_grid(path: Path) -> np.ndarray:
     return 1.0 - img  # dark = occupied
 
 
+def resolve_map_path(path) -> Path:
+    """Absolute as given; relative from the folder of the YAML file the value is written in
+    (a diagram's string values carry it as ``base_dir``), else from the current directory."""
+    p = Path(path).expanduser()
+    base = getattr(path, "base_dir", None)
+    return p if p.is_absolute() or base is None else Path(base) / p
+
+
 def load_map_file(path, cell_size: float = 0.05, origin=None, threshold: float = 0.5,
                   spec: RoundaboutSpec | None = None) -> RoadMap:
     """Occupancy from a PNG (dark pixels occupied) or CSV (value >= threshold or < 0
@@ -185,9 +193,12 @@ def load_map_file(path, cell_size: float = 0.05, origin=None, threshold: float =
     lane and direction layers are computed from its geometry at the cell centres.
     ``origin`` (south-west corner, m) defaults to the spec's map corner, else (0, 0)."""
     cell_size = _check_cell_size(cell_size)
-    path = Path(path)
+    written = path
+    path = resolve_map_path(path)
     if not path.is_file():
-        raise ParameterError(f"map file {path} not found", "map_file")
+        raise ParameterError(f"map file {str(written)!r} not found (resolved to {path})",
+                             "map_file", hint="a relative path is read from the folder of "
+                             "the YAML file that names it")
     if path.suffix.lower() == ".csv":
         grid = _read_csv_grid(path)
         occ = (grid >= threshold) | (grid < 0)

@@ -5,6 +5,7 @@ import math
 from ctypes import byref, c_bool, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 
+from ..diagram import resolve_relative
 from ..block import BASE, CONTINUOUS, RESERVED_NAMES, REQUIRED, Block, Param
 from ..errors import BlockError, DiagramError, ParameterError, Problem
 from . import unpack
@@ -14,19 +15,20 @@ from .build import BuildError, ensure_built, is_source_folder
 from .model import FmuSpec, inspect_fmu
 from .ports import REAL_TYPES, start_values, map_ports, port_hint, resolve_starts
 
-PROJECT_ROOT = Path(__file__).resolve().parents[2]
 _live: dict[tuple[str, str], int] = {}
 
 
 def resolve_path(path: str) -> Path:
-    """An absolute path as is; a relative one from the cwd, else from the project root."""
-    p = Path(path).expanduser()
-    if p.is_absolute():
-        return p
-    for base in (Path.cwd(), PROJECT_ROOT):
-        if (base / p).exists():
-            return base / p
-    return Path.cwd() / p
+    """An absolute path as is; a relative one from the folder of the YAML file that names it
+    (as ``extends`` is), else (``--set``, text) from the current directory. A missing file
+    is a ParameterError naming the path as written and the path it resolved to."""
+    p = resolve_relative(path)
+    if not p.exists():
+        raise ParameterError(f"FMU {Path(path).name!r}: no such file or folder: {str(path)!r} "
+                             f"(resolved to {p})", "path",
+                             hint="a relative path is read from the folder of the YAML file "
+                                  "that names it")
+    return p
 
 
 def _to_int(v: float) -> int:

@@ -15,6 +15,7 @@ Each FMU is written to a temporary name and renamed, so concurrent builds do not
 """
 from __future__ import annotations
 
+import hashlib
 import os
 import shutil
 import subprocess
@@ -22,6 +23,7 @@ import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass
+from importlib.resources import files
 from pathlib import Path
 
 from ..errors import BuildError
@@ -104,18 +106,43 @@ SHARED_DIR = "common"
 FMI wrappers): a listed source not in ``<folder>/sources`` is taken from ``../common``."""
 
 
+def shipped_common() -> Path:
+    """The shared FMI wrappers shipped with the package (``cosim/data/fmus/common``): used
+    when an FMU source folder copied elsewhere has no ``../common`` beside it."""
+    return Path(str(files("cosim") / "data" / "fmus" / SHARED_DIR))
+
+
+def shared_dir(folder: Path) -> Path:
+    """``../common`` of ``folder`` if present, else the wrappers shipped with the package."""
+    own = folder.parent / SHARED_DIR
+    return own if own.is_dir() else shipped_common()
+
+
 def source_file(folder: Path, name: str) -> Path | None:
-    """Where a listed source of ``folder`` is: its own sources/ first, then ../common/."""
-    for base in (folder / "sources", folder.parent / SHARED_DIR):
+    """Where a listed source of ``folder`` is: its own sources/ first, then ../common/ (or
+    the shipped wrappers when there is no ../common)."""
+    for base in (folder / "sources", shared_dir(folder)):
         if (base / name).is_file():
             return base / name
     return None
 
 
+def default_out_dir(folder: Path) -> Path:
+    """Where a built FMU goes: ``<folder>/build`` if the source folder is writable, else a
+    per-folder cache (``$XDG_CACHE_HOME/wmr-cosim/fmus/<name>-<hash>``)."""
+    folder = Path(folder)
+    own = folder / BUILD_DIR
+    if os.access(own if own.is_dir() else folder, os.W_OK):
+        return own
+    key = hashlib.sha256(str(folder.resolve()).encode()).hexdigest()[:12]
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return cache / "wmr-cosim" / "fmus" / f"{folder.name}-{key}"
+
+
 def _newest_source(folder: Path, variant: Variant) -> int:
     times = [variant.xml.stat().st_mtime_ns]
     times += [p.stat().st_mtime_ns for p in (folder / "sources").rglob("*") if p.is_file()]
-    shared = folder.parent / SHARED_DIR
+    shared = shared_dir(folder)
     if shared.is_dir():
         times += [p.stat().st_mtime_ns for p in shared.iterdir() if p.is_file()]
     return max(times)
@@ -126,7 +153,7 @@ def ensure_built(folder: Path, fmi_version: str | None = None,
     """The built FMU of ``folder`` for ``fmi_version``, (re)built if missing or stale."""
     folder = Path(folder)
     variant = pick_variant(folder, fmi_version)
-    target = Path(out_dir or folder / BUILD_DIR) / variant.fmu_name
+    target = Path(out_dir or default_out_dir(folder)) / variant.fmu_name
     if target.is_file() and target.stat().st_mtime_ns >= _newest_source(folder, variant):
         return target
     return build_variant(folder, variant, target.parent)
@@ -135,7 +162,7 @@ def ensure_built(folder: Path, fmi_version: str | None = None,
 def build(folder: Path, out_dir: Path | None = None, fmi_version: str | None = None) -> list[Path]:
     """Build every variant of ``folder`` (or the one for ``fmi_version``); return the FMUs."""
     folder = Path(folder)
-    out = Path(out_dir or folder / BUILD_DIR)
+    out = Path(out_dir or default_out_dir(folder))
     chosen = [pick_variant(folder, fmi_version)] if fmi_version else variants(folder)
     return [build_variant(folder, v, out) for v in chosen]
 
@@ -150,7 +177,7 @@ def build_variant(folder: Path, variant: Variant, out_dir: Path) -> Path:
         stage = Path(tmp) / "fmu"
         (stage / "sources").mkdir(parents=True)
         shutil.copyfile(variant.xml, stage / "modelDescription.xml")
-        src, shared = folder / "sources", folder.parent / SHARED_DIR
+        src, shared = folder / "sources", shared_dir(folder)
         names = set(variant.sources) | {p.name for p in src.glob("*.h")}
         if shared.is_dir():
             names |= {p.name for p in shared.glob("*.h")}

@@ -4,4 +4,4 @@
 extends: ../paper/rac_afc_harmonic.yaml
 name: rac-afc-harmonic-motor-fmu
 blocks:
-  motor: {type: fmu, params: {path: fmus/dc_motor}}
+  motor: {type: fmu, params: {path: ../../fmus/dc_motor}}

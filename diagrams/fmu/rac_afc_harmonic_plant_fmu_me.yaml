@@ -6,4 +6,4 @@
 extends: ../paper/rac_afc_harmonic.yaml
 name: rac-afc-harmonic-plant-fmu-me
 blocks:
-  plant: {type: fmu, params: {path: fmus/wmr_plant, kind: me, start: $robot}}
+  plant: {type: fmu, params: {path: ../../fmus/wmr_plant, kind: me, start: $robot}}

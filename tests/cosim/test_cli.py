@@ -102,7 +102,7 @@ def test_stop_signal_finishes_a_readable_trace(tmp_path, sig):
         time.sleep(0.1)
     proc.send_signal(sig)
     stdout, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 1, stderr
+    assert proc.returncode == 128 + sig, stderr  # 143 SIGTERM, 130 Ctrl-C (issue 10)
     assert "stopped on request" in stdout
     summary, msgs, meta, _ = _read(out)  # complete file: summary, CRCs valid
     assert summary is not None and len(msgs) > 1000

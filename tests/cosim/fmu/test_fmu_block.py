@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import os
 import shutil
+from pathlib import Path
 
 import pytest
 
 from cosim.errors import ParameterError
 from cosim.fmu import unpack
-from cosim.fmu.block import PROJECT_ROOT, FmuBlock, resolve_path
+from cosim.fmu.block import FmuBlock, resolve_path
 from cosim.fmu.ports import normalize_unit, sanitize, split_name
 
 from fmu_helpers import copy_motor
@@ -138,11 +139,13 @@ def test_source_folder_is_built_on_first_use_and_rebuilt_when_stale(make, tmp_pa
     assert b4._spec.path.name == "dc_motor-fmi3.fmu" and b4._spec.fmi3
 
 
-def test_relative_paths_fall_back_to_the_project_root(tmp_path, monkeypatch):
+def test_relative_paths_are_read_from_the_cwd_without_a_file(tmp_path, monkeypatch):
+    # a path from the YAML file is read from that file's folder (tests/cosim/test_paths.py)
     monkeypatch.chdir(tmp_path)
-    assert resolve_path("fmus/dc_motor") == PROJECT_ROOT / "fmus" / "dc_motor"
+    with pytest.raises(ParameterError, match="resolved to"):
+        resolve_path("fmus/dc_motor")
     (tmp_path / "fmus").mkdir()
-    shutil.copytree(PROJECT_ROOT / "fmus" / "dc_motor" / "sources", tmp_path / "fmus" / "dc_motor")
+    shutil.copytree(Path(__file__).resolve().parents[3] / "fmus" / "dc_motor" / "sources", tmp_path / "fmus" / "dc_motor")
     assert resolve_path("fmus/dc_motor") == tmp_path / "fmus" / "dc_motor"
 
 

@@ -25,7 +25,7 @@ def setup_error(path, **params) -> ParameterError:
 def test_missing_file(tmp_path):
     e = setup_error(tmp_path / "nope.fmu")
     assert str(e).startswith("FMU 'nope.fmu': no such file") and e.param == "path"
-    assert "project root" in e.hint
+    assert "YAML file" in e.hint and "resolved to" in str(e)
 
 
 def test_not_a_zip(tmp_path):
