@@ -25,7 +25,9 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "sweep", help="run a parameter sweep / Monte Carlo study (docs/sweeps.md)",
         description="Run every run of a sweep file on a local process pool or a Dask "
-                    "cluster; write DIR/results.csv and DIR/summary.md.")
+                    "cluster; write DIR/results.csv and DIR/summary.md.",
+        epilog="example:\n  cosim sweep diagrams/sweeps/kf_xi.yaml --workers 2 -o sweeps/kf_xi",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("sweep", help="sweep YAML file")
     p.add_argument("--workers", type=_workers,
                    help="worker processes (default: the number of cores)")

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from cosim.cli import EXAMPLES, build_parser, main
+from cosim.cli import build_parser, main
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = next((p / "shared" / "reference" / "foxglove-jsonschema" for p in ROOT.parents[:2]
@@ -20,7 +20,8 @@ REFERENCE = next((p / "shared" / "reference" / "foxglove-jsonschema" for p in RO
 def test_metadata_has_one_version_an_spdx_licence_and_extras():
     meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     assert meta["license"] == "MIT" and meta["license-files"] == ["LICENSE"]
-    assert "version" in meta["dynamic"] and meta["classifiers"] and meta["urls"]
+    assert "version" in meta["dynamic"] and meta["classifiers"]
+    assert "urls" not in meta  # the project has no public home yet: no invented addresses
     assert not any(d.startswith("matplotlib") for d in meta["dependencies"])
     assert set(meta["optional-dependencies"]) >= {"report", "dask", "all", "test"}
     assert "MIT License" in (ROOT / "LICENSE").read_text()
@@ -55,7 +56,7 @@ def _subparsers(parser):
 def test_every_subcommand_has_a_description_and_an_example():
     for name, sp in _subparsers(build_parser(True)):
         assert sp.description, name
-        assert name in EXAMPLES and "example" in (sp.epilog or ""), name
+        assert "example" in (sp.epilog or ""), name
 
 
 def test_python_dash_m_and_fast_help():
