@@ -4,7 +4,7 @@ and on a Dask LocalCluster; and the per-run overhead for a diagram of 1 s simula
     python bench/sweep_scaling.py            # prints ratios (one run)
 
 The short diagram is tests/cosim/sweep/data/noise.yaml at a finer step (so a run does real
-work); "overhead" is the wall time of a sweep run (load, run, trace, read back, metrics,
+work: ~0.3 s); "overhead" is the wall time of a sweep run (load, run, trace, read back, metrics,
 results) minus the bare ``cosim.run`` of the same model without a trace.
 """
 from __future__ import annotations
@@ -21,9 +21,10 @@ from cosim.sweep import run_sweep
 ROOT = Path(__file__).resolve().parents[1]
 DIAGRAM = ROOT / "tests" / "cosim" / "sweep" / "data" / "noise.yaml"
 RUNS = 40
+STEP = 2e-5  # 50,000 steps: a run does enough work (~0.3 s) for the pool's fixed costs to stay small
 SWEEP = f"""name: bench
 diagram: {DIAGRAM}
-set: {{simulation.step: 0.0002, simulation.stop_time: 1.0, record.every: 0.01}}
+set: {{simulation.step: {STEP}, simulation.stop_time: 1.0, record.every: 0.01}}
 repeat: {RUNS}
 metrics: {{peak: max(abs(gain.y)), avg: mean(gain.y)}}
 """
@@ -41,7 +42,7 @@ def main() -> int:
     tmp = Path(tempfile.mkdtemp(prefix="cosim-bench-sweep-"))
     sweep = tmp / "bench.yaml"
     sweep.write_text(SWEEP, encoding="utf-8")
-    model_sets = ["simulation.step=0.0002", "simulation.stop_time=1.0"]
+    model_sets = [f"simulation.step={STEP}", "simulation.stop_time=1.0"]
     bare = []
     for _ in range(5):
         m = cosim.check(cosim.load(DIAGRAM, model_sets))
@@ -60,7 +61,7 @@ def main() -> int:
         dask1 = timed(sweep, tmp / "d1", 1, "local")
         dask2 = timed(sweep, tmp / "d2", 2, "local")
     per_run = local1 / RUNS
-    print(f"{RUNS} runs of {DIAGRAM.name} (1 s simulated, h = 0.2 ms); bare cosim.run "
+    print(f"{RUNS} runs of {DIAGRAM.name} (1 s simulated, h = {STEP * 1e3:g} ms); bare cosim.run "
           f"{bare_s * 1e3:.0f} ms")
     print(f"local pool: 1 worker {local1:.2f} s, 2 workers {local2:.2f} s -> "
           f"speed-up {local1 / local2:.2f}x")

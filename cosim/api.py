@@ -57,12 +57,18 @@ def check(diagram: Diagram, overrides: Sequence[str] = (), *,
 
 def run(diagram: Diagram, trace: str | os.PathLike | None = None, *,
         overrides: Sequence[str] = (), progress: bool = False,
-        handle_signals: bool = False) -> RunSummary:
+        handle_signals: bool = False, writer: str = "process") -> RunSummary:
     """Run a diagram to its stop time; write the MCAP ``trace`` when one is named.
 
+    ``writer``: ``"process"`` encodes and writes the trace in a second process (the
+    simulation keeps its core); ``"inline"`` does it in this process (the same bytes; for
+    callers that run many diagrams in parallel themselves, such as sweeps).
     Returns the :class:`RunSummary` (steps, time reached, completion, warnings). A failed run
     raises :class:`RunError` after finishing the trace written so far.
     """
+    if writer not in ("process", "inline"):
+        raise ValueError(f"writer must be 'process' or 'inline', got {writer!r}")
     model = check(diagram, overrides)
     return run_diagram(model, None if trace is None else os.fspath(trace),
-                       progress=progress, handle_signals=handle_signals)
+                       progress=progress, handle_signals=handle_signals,
+                       process=writer == "process")

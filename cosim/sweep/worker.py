@@ -152,7 +152,7 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
             os.close(fd)
             trace = tmp
         try:
-            summary = cosim.run(spec, trace=trace)
+            summary = cosim.run(spec, trace=trace, writer="inline")
             if not summary.result.completed:
                 out.status, out.error = "incomplete", f"stopped at t = {summary.result.t_end:g} s"
         except cosim.RunError as exc:
