@@ -38,6 +38,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--stop-time", type=_nonneg_float, help="override simulation.stop_time [s]")
     r.add_argument("--no-record", action="store_true", help="run without writing a trace")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    r.add_argument("--isolate-fmus", action="store_true",
+                   help="run every fmu block (isolate: auto) in its own process")
     r.set_defaults(func=cmd_run)
 
     v = sub.add_parser("validate", help="check diagrams without running them")
@@ -135,6 +137,9 @@ def _load_model(path: str, overrides: list[str], stop_time: float | None = None)
 
 def cmd_run(args) -> int:
     from .runner import run_diagram
+    if args.isolate_fmus:
+        import os
+        os.environ["COSIM_FMU_ISOLATION"] = "process"   # cosim.fmu.block.ISOLATE_ENV
     model = _load_model(args.diagram, args.set, args.stop_time)
     out = None if args.no_record else (args.output or str(Path("traces") /
                                                           f"{Path(args.diagram).stem}.mcap"))

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 from ctypes import byref, c_bool, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 
@@ -16,6 +17,8 @@ from .ports import REAL_TYPES, start_values, map_ports, port_hint, resolve_start
 
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
 _live: dict[tuple[str, str], int] = {}
+ISOLATE_ENV = "COSIM_FMU_ISOLATION"
+"""Environment variable (set by ``cosim run --isolate-fmus``): the default of ``isolate:``."""
 
 
 def resolve_path(path: str) -> Path:
@@ -75,6 +78,13 @@ class FmuBlock(ModelExchangeEvents, Block):
         Param("log", kind="choice", default="warnings", choices=("warnings", "debug", "off"),
               doc="FMU logging into /log: warnings = messages of status warning or worse, "
                   "debug = all, off = instantiate with logging off"),
+        Param("isolate", kind="choice", default="auto", choices=("auto", "none", "process"),
+              doc="process = run the FMU in a child process (survives crashes; needed for "
+                  "timeout); auto = the diagram's simulation.fmu_isolation or "
+                  "cosim run --isolate-fmus, else none"),
+        Param("timeout", kind="float", default=0.0, unit="s", low=0.0,
+              doc="wall seconds per FMI call before the run fails (0 = none); implies "
+                  "isolate: process"),
         Param("set_mode", kind="choice", default="multi", choices=("multi", "per_variable"),
               doc="multi = one fmiSet call per type; per_variable = one value reference "
                   "per call (for FMUs that mishandle multi-value calls)"),
@@ -163,8 +173,12 @@ class FmuBlock(ModelExchangeEvents, Block):
         if _live.get(self._live_key):
             ctx.warn(f"{spec.label}: another live instance is also named {name!r}")
         _live[self._live_key] = _live.get(self._live_key, 0) + 1
+        if self._isolated(ctx):
+            self._start_host(ctx)
+            return
+        given = getattr(self, "_given_unzip", None)
         try:
-            self._unzip = unpack.acquire(
+            self._unzip = Path(given) if given else unpack.acquire(
                 spec.path, private=bool(spec.interface.canBeInstantiatedOnlyOncePerProcess))
             fmi = self._fmi = FmiInstance(spec, self._unzip, name, ctx.log)
             fmi.instantiate(self.log)
@@ -192,6 +206,28 @@ class FmuBlock(ModelExchangeEvents, Block):
         except ParameterError:
             self.terminate()
             raise
+
+    def _isolated(self, ctx) -> bool:
+        mode = self.isolate
+        if mode == "auto":
+            mode = (ctx.extra or {}).get("fmu_isolation") or os.environ.get(ISOLATE_ENV) or "none"
+        return mode == "process" or self.timeout > 0
+
+    def _start_host(self, ctx) -> None:
+        """isolate: process: the FMU runs in a child process (cosim.fmu.host); this block
+        becomes its proxy (output/update/derivatives bound to the host's)."""
+        from .host import Host
+
+        spec = self._spec
+        self._unzip = unpack.acquire(spec.path, private=True)
+        try:
+            host = self._host = Host(self, ctx, self._unzip, self.timeout)
+        except BaseException:
+            self.terminate()
+            raise
+        self.output, self.update = host.output, host.update
+        if spec.kind == "me":
+            self.derivatives = host.derivatives
 
     def _per_variable_hint(self, inputs: list | None = None) -> str | None:
         """Once, after a multi-value fmiSet call failed at initialization: would the same
@@ -449,7 +485,10 @@ class FmuBlock(ModelExchangeEvents, Block):
     # ---- the end ----------------------------------------------------------------------
     def terminate(self) -> None:
         fmi, self._fmi = getattr(self, "_fmi", None), None
+        host, self._host = getattr(self, "_host", None), None
         try:
+            if host is not None:
+                host.close()
             if fmi is not None:
                 if fmi.c and self._spec.kind == "me" and getattr(self, "_updates", 1) == 0 \
                         and (self._nz or self._disc or self._next_event is not None):
@@ -457,7 +496,8 @@ class FmuBlock(ModelExchangeEvents, Block):
                                    "this model-exchange FMU were not handled")
                 fmi.free()
         finally:
-            unpack.release(getattr(self, "_unzip", None))
+            if not getattr(self, "_given_unzip", None):
+                unpack.release(getattr(self, "_unzip", None))
             self._unzip = None
             key = getattr(self, "_live_key", None)
             if key and _live.get(key):

@@ -3,10 +3,16 @@
 Instances of the same FMU share the folder (each loads the binary and instantiates its
 own component); an FMU with ``canBeInstantiatedOnlyOncePerProcess`` gets a private copy
 per instance. The folder is removed when its last user releases it (and at exit).
+
+Folders are named ``cosim-fmu-<pid>-<stem>-*`` after the process that made them; the first
+extraction of a process removes those whose process is gone (a run killed by SIGKILL or
+a crash of in-process FMU code): :func:`clean_stale`.
 """
 from __future__ import annotations
 
 import atexit
+import os
+import re
 import shutil
 import tempfile
 import threading
@@ -35,13 +41,43 @@ def _extract(fmu: Path) -> Path:
                 raise ParameterError(f"FMU '{fmu.name}': refused: archive entry {name!r} "
                                      "would be extracted outside the extraction folder "
                                      "(zip-slip)", "path")
-    folder = Path(tempfile.mkdtemp(prefix=f"cosim-fmu-{fmu.stem}-"))
+    clean_stale()
+    folder = Path(tempfile.mkdtemp(prefix=f"cosim-fmu-{os.getpid()}-{fmu.stem}-"))
     try:
         fmpy.extract(str(fmu), str(folder))
     except Exception as e:  # noqa: BLE001
         shutil.rmtree(folder, ignore_errors=True)
         raise ParameterError(f"FMU '{fmu.name}': fmpy.extract failed: {e}", "path") from e
     return folder
+
+
+_STALE = re.compile(r"^cosim-fmu-([0-9]+)-")
+_cleaned = False
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def clean_stale(force: bool = False) -> list[Path]:
+    """Remove the unzip folders of processes that no longer run (once per process)."""
+    global _cleaned
+    if _cleaned and not force:
+        return []
+    _cleaned = True
+    removed = []
+    for p in Path(tempfile.gettempdir()).glob("cosim-fmu-*"):
+        m = _STALE.match(p.name)
+        if m and p.is_dir() and int(m[1]) != os.getpid() and not _alive(int(m[1])):
+            shutil.rmtree(p, ignore_errors=True)
+            removed.append(p)
+    return removed
 
 
 def acquire(fmu: Path, private: bool = False) -> Path:

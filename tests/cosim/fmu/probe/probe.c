@@ -7,7 +7,9 @@
  *   n_out = n_in + events      flag_out = !flag_in         (Integer / Boolean, discrete)
  *   fail_at >= 0:              doStep / derivatives return fail_status once t >= fail_at
  *   init_fail = 1:             exitInitializationMode returns an error
+ *   fail_status 11 / 12:       at fail_at, crash (SIGSEGV) / loop forever instead
  */
+#include <signal.h>
 #include <math.h>
 #include <stdio.h>
 #include "model.h"
@@ -120,6 +122,8 @@ void model_set_states(Model *m, const double x[]) { m->x = x[0]; }
 static ModelStatus failing(Model *m, double t) {
     if (m->fail_at >= 0 && t >= m->fail_at) {
         snprintf(m->message, sizeof m->message, "probe: failure requested at t=%g", t);
+        if (m->fail_status == 11) raise(SIGSEGV);
+        if (m->fail_status == 12) { volatile int spin = 1; while (spin) { } }
         return (ModelStatus)m->fail_status;
     }
     return MODEL_OK;
