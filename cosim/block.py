@@ -178,7 +178,10 @@ class RunContext:
     step: base step h [s]; period: this block's sample period [s] (h for continuous);
     rng: a numpy Generator seeded from the diagram seed and the block name;
     log(level, message): writes to the trace's log channel; publish(topic, schema, msg):
-    records a sparse message (e.g. a map) at the current time.
+    records a sparse message (e.g. a map) at the current time; stop(reason, t_end): ends
+    the run normally (it raises; the engine catches it, computes and records the outputs at
+    t_end, a step time not before the current one, and puts the reason in /log and the
+    summary). None in bare harnesses.
     """
 
     step: float
@@ -188,6 +191,7 @@ class RunContext:
     log: Any = None
     publish: Any = None
     extra: dict = field(default_factory=dict)
+    stop: Any = None
 
     def warn(self, message: str) -> None:
         if self.log is not None:

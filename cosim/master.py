@@ -43,6 +43,14 @@ class RunResult:
     loop_iterations: dict[str, float] = field(default_factory=dict)
 
 
+class StopRun(Exception):
+    """Raised by ``ctx.stop(reason)``: a block ends the run normally after this step."""
+
+    def __init__(self, block: str, reason: str, t_end: float):
+        super().__init__(reason)
+        self.block, self.reason, self.t_end = block, reason, t_end
+
+
 class Simulation:
     """Runs a checked Model. ``recorders`` receive capture(k) at recorded steps.
 
@@ -95,6 +103,12 @@ class Simulation:
                     r.log(t_ns, level, block, message)
         return log
 
+    def _stopper(self, block: str):
+        def stop(reason: str, t_end: float) -> None:
+            self._log(block)("info", f"stops the run at t={t_end:.9g} s: {reason}")
+            raise StopRun(block, reason, t_end)
+        return stop
+
     def _publish(self, block: str):
         def publish(topic: str, schema_name: str, message: dict, schema: dict | None = None):
             t_ns = int(round(self.time_now * 1e9))
@@ -114,7 +128,8 @@ class Simulation:
         stop = self.n_steps * self.h
         for node in self._init_order():
             ctx = make_context(self.h, self.h * node.period, stop, sim.seed, node.name,
-                               log=self._log(node.name), publish=self._publish(node.name))
+                               log=self._log(node.name), publish=self._publish(node.name),
+                               stop=self._stopper(node.name))
             try:
                 node.block.initialize(ctx)
             except CosimError:
@@ -171,6 +186,9 @@ class Simulation:
                 if self._stop and k <= last:
                     reason, completed = "stopped on request", False
                     break
+        except StopRun as exc:
+            k = self._final_step(exc)
+            reason, completed = f"stopped by block '{exc.block}': {exc.reason}", True
         except RunError:
             raise
         except BlockError as exc:
@@ -187,6 +205,16 @@ class Simulation:
         done = min(k, self.n_steps + 1)
         return RunResult(done, max(0, done - 1) * self.h, completed, reason,
                          time.perf_counter() - t0, list(self.warnings), stats)
+
+    def _final_step(self, exc: StopRun) -> int:
+        """After ctx.stop(reason, t_end): the outputs at t_end (redone if the stop came in
+        that step's output phase) are computed and recorded; returns the steps done."""
+        final = min(self.n_steps, max(self._now[0], int(round(exc.t_end / self.h))))
+        try:
+            self._run_steps(final, final + 1, final)
+        except StopRun:
+            pass
+        return final + 1
 
     def _compile(self):
         from .codegen import compile_chunk

@@ -31,7 +31,7 @@ class RunSummary:
         r = self.result
         sim_t = r.t_end
         speed = f", {sim_t / r.wall_time:.1f}x real time" if r.wall_time > 0 else ""
-        status = "" if r.completed else f" ({r.reason})"
+        status = "" if r.reason == "completed" else f" ({r.reason})"
         trace = f"; trace {self.trace} ({self.channels} channels)" if self.trace else ""
         return (f"{self.model.spec.name}: {r.steps} steps to t={sim_t:g} s in "
                 f"{r.wall_time:.2f} s{speed}{status}{trace}")

@@ -81,6 +81,10 @@ def _fmi2_logger_ptr():
     return _fmi2_logger
 
 
+class FmiTerminate(FmiCallError):
+    """The FMU asked to end the simulation (terminateSimulation): a normal end of the run."""
+
+
 class FmiInstance:
     """One loaded and instantiated FMU (FMI 2.0 or 3.0, co-simulation or model exchange)."""
 
@@ -277,7 +281,7 @@ class FmiInstance:
                 need, term, _, values, defined = (b.value for b in flags)
                 changed |= values
                 if term:
-                    raise FmiCallError("fmi3UpdateDiscreteStates", "terminateSimulation=true",
+                    raise FmiTerminate("fmi3UpdateDiscreteStates", "terminateSimulation=true",
                                        self.last_message())
                 if not need:
                     return changed, (nxt.value if defined else None)
@@ -289,7 +293,7 @@ class FmiInstance:
                 self.call("fmi2NewDiscreteStates", self.c, byref(info))
                 changed |= bool(info.valuesOfContinuousStatesChanged)
                 if info.terminateSimulation:
-                    raise FmiCallError("fmi2NewDiscreteStates", "terminateSimulation=true",
+                    raise FmiTerminate("fmi2NewDiscreteStates", "terminateSimulation=true",
                                        self.last_message())
                 if not info.newDiscreteStatesNeeded:
                     return changed, (info.nextEventTime if info.nextEventTimeDefined else None)

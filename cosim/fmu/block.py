@@ -272,6 +272,7 @@ class FmuBlock(ModelExchangeEvents, Block):
         self._pull_x = self._exchange(self._parts(self._out_maps), get=True)
         self._push_out = self._push_der = self._push_disc = ()
         self._nft = ()
+        self._ended = False
         self._disc, self._disc_last = [], []
         self._undriven: dict[str, list[int]] = {}
         if not self._me:
@@ -427,6 +428,10 @@ class FmuBlock(ModelExchangeEvents, Block):
         """CS: set the driven inputs, get the outputs. ME: also set time and states first."""
         if self._fresh:
             self._bind_inputs()
+        if self._ended:
+            if not self._me:
+                self._pull(t)
+            return
         if self._me:
             self._tv.value = t
             self._set_time(self._cv, self._tv)
@@ -448,6 +453,8 @@ class FmuBlock(ModelExchangeEvents, Block):
         if self._me:
             self._me_update(t)
             return
+        if self._ended:
+            return
         for lst, seen in self._nft:
             if lst != seen:
                 self._push(self._push_out, t)
@@ -455,15 +462,34 @@ class FmuBlock(ModelExchangeEvents, Block):
         self._tv.value = t
         st = self._do_step(self._cv, self._tv, self._hv, *self._step_args)
         if st > 1:
+            if st == 2 and not self._fmi.fmi3 and self._terminated2():
+                self._fmi.mark(st)
+                self._end_run(t, "fmi2DoStep returned fmi2Discard with fmi2Terminated")
             raise self._fail(self._fmi.p + "DoStep", st, t)
         if self._fmi.fmi3 and self._flags3[1].value:
-            raise BlockError(f"{self._label}: fmi3DoStep set terminateSimulation at "
-                             f"t={t:.9g} s{self._said()}")
+            self._end_run(t, "fmi3DoStep set terminateSimulation")
+
+    def _terminated2(self) -> bool:
+        value = c_int(0)
+        st = self._fmi.raw("fmi2GetBooleanStatus")(self._cv, c_int(3), byref(value))  # fmi2Terminated
+        return st <= 1 and bool(value.value)
+
+    def _end_run(self, t: float, what: str) -> None:
+        """The FMU asked to end the simulation in update(t): a normal end. The run stops
+        after the outputs at t + h (held: the FMU is not stepped any more)."""
+        self._ended = True
+        h = self._hv.value if not self._me else self._ctx.step
+        msg = f"{self._label}: the FMU ended the simulation ({what}) at t={t:.9g} s{self._said()}"
+        if self._ctx.stop is None:
+            raise BlockError(msg)
+        self._ctx.stop(msg, t + h)
 
     def derivatives(self, t: float):
         """ME: set time, states (self.x) and inputs; return getDerivatives."""
         if self._fresh:
             self._bind_inputs()
+        if self._ended:
+            return [0.0] * self._nx
         cv = self._cv
         self._tv.value = t
         self._set_time(cv, self._tv)

@@ -19,7 +19,7 @@ located time is reported, the engine's state is not rewound.
 from __future__ import annotations
 
 from ..errors import BlockError
-from .api import FmiCallError
+from .api import FmiCallError, FmiTerminate
 
 
 def _crossed(zp: float, zc: float) -> bool:
@@ -62,6 +62,8 @@ class ModelExchangeEvents:
     def _me_update(self, t: float) -> None:
         """End of the accepted step (t_prev, t]: locate state events, completedIntegratorStep,
         then one event iteration for state, step and time events and changed discrete inputs."""
+        if self._ended:
+            return
         p = self._fmi.p
         self._updates += 1
         self._set_point(t, self.x)
@@ -80,8 +82,8 @@ class ModelExchangeEvents:
                 raise self._fail(p + "CompletedIntegratorStep", st, t)
             enter, term = self._cis_flags
             if term.value:
-                raise BlockError(f"{self._label}: {p}CompletedIntegratorStep asked to terminate "
-                                 f"at t={t:.9g} s{self._said()}")
+                self._end_run(t, f"{p}CompletedIntegratorStep set terminateSimulation")
+                return
             if enter.value:
                 reasons.append("step event")
         nxt = self._next_event
@@ -132,6 +134,9 @@ class ModelExchangeEvents:
             _, self._next_event = fmi.update_discrete_states()
             fmi.call(f"{p}EnterContinuousTimeMode", fmi.c)
             self._read_states_and_indicators()
+        except FmiTerminate as e:
+            self._pull(t)
+            self._end_run(t, f"{e.call} set terminateSimulation")
         except FmiCallError as e:
             raise BlockError(f"{self._label}: {e} at t={t:.9g} s") from e
         self._pull(t)

@@ -101,6 +101,8 @@ class Host:
         self.nx = nx
         self.proc = None
         self.pending = None
+        self.stopping = None
+        self.stop = ctx.stop
         self.dead = False
         r1, w1 = os.pipe()
         r2, w2 = os.pipe()
@@ -185,6 +187,12 @@ class Host:
             raise BlockError(info["message"])
         if r == b"r":
             return r
+        if r == b"s":                   # the FMU ended the simulation (a normal end)
+            self.stopping = self._get()
+            for level, msg in self.stopping.get("log", ()):
+                if self.log is not None:
+                    self.log(level, msg)
+            return b"k"
         return self._died(cmd, t)
 
     def _slow(self, cmd: bytes, t: float, waited: float) -> bytes:
@@ -265,6 +273,14 @@ class Host:
         self._send(b"o", t)
         self._wait(b"o", t)
         self._read_outputs()
+        if self.stopping is not None:
+            self._stop(t)
+
+    def _stop(self, t: float) -> None:
+        info, self.stopping = self.stopping, None
+        if self.stop is None:
+            raise BlockError(info["message"])
+        self.stop(info["message"], max(t, info["t_end"]))
 
     def update(self, t: float) -> None:
         self._send(b"u", t)
@@ -274,6 +290,8 @@ class Host:
         self._wait(b"u", t)
         self._read_outputs()
         self.block.x[:] = self.buf[self.xa:self.da]
+        if self.stopping is not None:
+            self._stop(t)
 
     def derivatives(self, t: float):
         self._send(b"d", t)
@@ -334,6 +352,16 @@ class Host:
 
 
 # ---- the child ----------------------------------------------------------------------------
+class _ChildStop(Exception):
+    def __init__(self, message: str, t_end: float):
+        super().__init__(message)
+        self.message, self.t_end = message, t_end
+
+
+def _child_stop(message: str, t_end: float) -> None:
+    raise _ChildStop(message, t_end)
+
+
 def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
     try:
         import ctypes
@@ -370,7 +398,7 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
         block._given_unzip = cfg["unzip"]
         ctx = make_context(cfg["step"], cfg["period"], cfg["stop_time"], 0, cfg["name"],
                            log=lambda level, msg: pending.append((level, msg)),
-                           publish=lambda *a, **k: None)
+                           publish=lambda *a, **k: None, stop=_child_stop)
         ctx.extra.update(cfg["extra"])
         block.initialize(ctx)
     except ParameterError as e:
@@ -449,6 +477,14 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
                 write(wfd, b"l")
             else:
                 write(wfd, b"k")
+        except _ChildStop as e:
+            for lst, a, b in outl:
+                buf[a:b] = lst
+            if nx:
+                buf[xa:da] = x
+            put({"message": e.message, "t_end": e.t_end, "log": pending[:]})
+            pending.clear()
+            write(wfd, b"s")
         except Exception as e:  # noqa: BLE001
             msg = str(e) if isinstance(e, BlockError) else f"{type(e).__name__}: {e}"
             put({"message": msg, "log": pending[:]})

@@ -18,6 +18,7 @@ typedef struct {
     Phase phase;
     double start_time;
     double time;
+    fmi2Boolean terminated;      /* the model asked to end the simulation (doStep) */
 } Instance;
 
 #define INST ((Instance *)c)
@@ -127,7 +128,7 @@ fmi2Status fmi2Terminate(fmi2Component c) {
 fmi2Status fmi2Reset(fmi2Component c) {
     GUARD("fmi2Reset");
     model_reset(INST->model);
-    INST->phase = PH_INSTANTIATED;
+    INST->phase = PH_INSTANTIATED; INST->terminated = fmi2False;
     return fmi2OK;
 }
 
@@ -332,6 +333,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSet
     }
     fmi2Status st = result(INST, model_do_step(INST->model, t, h), "fmi2DoStep");
     if (st <= fmi2Warning) INST->time = t + h;
+    if (st == fmi2Discard) { INST->time = t + h; INST->terminated = fmi2True; }
     return st;
 }
 
@@ -355,7 +357,7 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
 }
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     (void)s; GUARD("fmi2GetBooleanStatus");
-    if (s == fmi2Terminated) { *value = fmi2False; return fmi2OK; }
+    if (s == fmi2Terminated) { *value = INST->terminated; return fmi2OK; }
     return fmi2Discard;
 }
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {

@@ -458,7 +458,12 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h,
                  t, INST->time);
         return refuse(INST, "fmi3DoStep", why);
     }
-    fmi3Status st = result(INST, model_do_step(INST->model, t, h), "fmi3DoStep");
+    ModelStatus ms = model_do_step(INST->model, t, h);
+    if (ms == MODEL_DISCARD) {            /* the model asks to end the simulation */
+        *terminateSimulation = true;
+        ms = MODEL_OK;
+    }
+    fmi3Status st = result(INST, ms, "fmi3DoStep");
     if (st <= fmi3Warning) INST->time = t + h;
     *lastSuccessfulTime = INST->time;
     return st;

@@ -42,7 +42,9 @@ ModelStatus model_event_indicators(Model *m, double z[]);
 /* event mode: update discrete states; report whether the continuous states changed,
    whether to terminate, and the next time event (next_time < 0: none) */
 ModelStatus model_event_update(Model *m, int *states_changed, int *terminate, double *next_time);
-/* co-simulation: advance from t to t + h with the inputs held */
+/* co-simulation: advance from t to t + h with the inputs held; MODEL_DISCARD after a
+   completed step = the model asks to end the simulation (FMI 2.0: fmi2Discard and
+   fmi2Terminated; FMI 3.0: terminateSimulation) */
 ModelStatus model_do_step(Model *m, double t, double h);
 
 #endif

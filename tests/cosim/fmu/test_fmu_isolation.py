@@ -30,16 +30,19 @@ connections: [src.y -> p.u]
 """
 
 
-def folders() -> set[str]:
-    return {p.name for p in Path(tempfile.gettempdir()).glob("cosim-fmu-*")}
+def left_behind(pid: int) -> list[Path]:
+    """Unzip folders made by process ``pid`` that are still there."""
+    return list(Path(tempfile.gettempdir()).glob(f"cosim-fmu-{pid}-*"))
 
 
 def run_cli(tmp_path, text, *extra, timeout=120):
     d = tmp_path / "d.yaml"
     d.write_text(text)
     out = tmp_path / "t.mcap"
-    proc = subprocess.run([*COSIM, "run", str(d), "-o", str(out), "-q",
-                           *extra], capture_output=True, text=True, timeout=timeout)
+    proc = subprocess.Popen([*COSIM, "run", str(d), "-o", str(out), "-q", *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.stdout, proc.stderr = proc.communicate(timeout=timeout)
+    assert proc.returncode is not None and not left_behind(proc.pid)
     return proc, out
 
 
@@ -50,7 +53,6 @@ def last_time(out: Path) -> float:
 
 @pytest.mark.parametrize("kind,call", [("cs", "fmi2DoStep"), ("me", "fmi2GetDerivatives")])
 def test_segfault_ends_the_run_with_one_line(tmp_path, probe, kind, call):
-    before = folders()
     proc, out = run_cli(tmp_path, DIAGRAM.format(fmu=probe.fmu2, kind=kind, timeout=0,
                                                  status=11))
     assert proc.returncode == 1, proc.stderr
@@ -59,11 +61,9 @@ def test_segfault_ends_the_run_with_one_line(tmp_path, probe, kind, call):
     assert "block 'p'" in lines[0] and "the FMU process died (SIGSEGV)" in lines[0]
     assert call in lines[0] and "t=0.5" in lines[0]
     assert 0.49 - 1e-9 <= last_time(out) <= 0.5 + 1e-9     # up to the last finished step
-    assert folders() <= before
 
 
 def test_hang_with_timeout_fails_cleanly(tmp_path, probe):
-    before = folders()
     t0 = time.monotonic()
     proc, out = run_cli(tmp_path, DIAGRAM.format(fmu=probe.fmu2, kind="cs", timeout=1.0,
                                                  status=12))
@@ -71,7 +71,6 @@ def test_hang_with_timeout_fails_cleanly(tmp_path, probe):
     assert proc.returncode == 1, proc.stderr
     line = proc.stderr.strip()
     assert "fmi2DoStep did not return within timeout=1 s at t=0.5 s" in line, line
-    assert folders() <= before
 
 
 def wait_until_spinning(parent: int, limit: float = 60.0) -> None:
@@ -92,7 +91,6 @@ def wait_until_spinning(parent: int, limit: float = 60.0) -> None:
 
 def test_sigterm_and_sigint_work_while_the_fmu_hangs(tmp_path, probe):
     for sig in (signal.SIGTERM, signal.SIGINT):
-        before = folders()
         d = tmp_path / "d.yaml"
         d.write_text(DIAGRAM.format(fmu=probe.fmu2, kind="cs", timeout=0, status=12))
         proc = subprocess.Popen([*COSIM, "run", str(d), "-o",
@@ -103,7 +101,7 @@ def test_sigterm_and_sigint_work_while_the_fmu_hangs(tmp_path, probe):
         _, err = proc.communicate(timeout=30)
         assert proc.returncode not in (None, -9), err
         assert f"stopped by {sig.name} while the FMU was in fmi2DoStep at t=0.5 s" in err, err
-        assert folders() <= before
+        assert not left_behind(proc.pid)
 
 
 def test_isolated_block_matches_in_process(probe):

@@ -28,6 +28,7 @@
     <Boolean name="flag_in" valueReference="16" causality="input" start="false"/>
     <Boolean name="flag_out" valueReference="17" causality="output"/>
     <Float64 name="z" valueReference="19" causality="local" variability="continuous"/>
+    <Float64 name="stop_at" valueReference="20" causality="parameter" variability="fixed" start="-1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="8" dependencies="7 9"/>

@@ -33,6 +33,7 @@
     <!-- 16 --><ScalarVariable name="events" valueReference="15" causality="output" variability="discrete"><Integer/></ScalarVariable>
     <!-- 17 --><ScalarVariable name="flag_in" valueReference="16" causality="input" variability="discrete"><Boolean start="false"/></ScalarVariable>
     <!-- 18 --><ScalarVariable name="flag_out" valueReference="17" causality="output" variability="discrete"><Boolean/></ScalarVariable>
+    <!-- 19 --><ScalarVariable name="stop_at" valueReference="20" causality="parameter" variability="fixed"><Real start="-1"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

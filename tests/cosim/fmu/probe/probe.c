@@ -7,6 +7,8 @@
  *   n_out = n_in + events      flag_out = !flag_in         (Integer / Boolean, discrete)
  *   fail_at >= 0:              doStep / derivatives return fail_status once t >= fail_at
  *   init_fail = 1:             exitInitializationMode returns an error
+ *   stop_at >= 0:              at t >= stop_at the model asks to end the simulation
+ *                              (doStep: MODEL_DISCARD; event update: terminate)
  *   fail_status 11 / 12:       at fail_at, crash (SIGSEGV) / loop forever instead
  */
 #include <signal.h>
@@ -16,14 +18,14 @@
 
 enum { VR_K = 1, VR_A, VR_THRESHOLD, VR_RESET, VR_T_EVENT, VR_FAIL_AT, VR_U, VR_Y, VR_X,
        VR_DER_X, VR_STEP_OUT, VR_FAIL_STATUS, VR_N_IN, VR_N_OUT, VR_EVENTS, VR_FLAG_IN,
-       VR_FLAG_OUT, VR_INIT_FAIL, VR_Z, VR_TIME = 100 };
+       VR_FLAG_OUT, VR_INIT_FAIL, VR_Z, VR_STOP_AT, VR_TIME = 100 };
 
 const char MODEL_TOKEN[] = "{0b5e7a52-probe-4c1d-9e0a-000000000001}";
 const size_t MODEL_NX = 1;
 const size_t MODEL_NZ = 1;
 
 struct Model {
-    double time, k, a, threshold, reset, t_event, fail_at, u, x, step_out;
+    double time, k, a, threshold, reset, t_event, fail_at, u, x, step_out, stop_at;
     int fail_status, n_in, events, flag_in, init_fail, step_done;
     char message[256];
 };
@@ -32,7 +34,7 @@ size_t model_size(void) { return sizeof(struct Model); }
 
 void model_reset(Model *m) {
     m->time = 0; m->k = 2; m->a = 1; m->threshold = 1e30; m->reset = 0; m->t_event = -1;
-    m->fail_at = -1; m->u = 0; m->x = 0; m->step_out = 0;
+    m->fail_at = -1; m->stop_at = -1; m->u = 0; m->x = 0; m->step_out = 0;
     m->fail_status = 3; m->n_in = 0; m->events = 0; m->flag_in = 0; m->init_fail = 0;
     m->step_done = 0; m->message[0] = '\0';
 }
@@ -52,6 +54,7 @@ ModelStatus model_get_real(Model *m, unsigned vr, double *v) {
     case VR_RESET: *v = m->reset; break;
     case VR_T_EVENT: *v = m->t_event; break;
     case VR_FAIL_AT: *v = m->fail_at; break;
+    case VR_STOP_AT: *v = m->stop_at; break;
     case VR_U: *v = m->u; break;
     case VR_Y: *v = m->k * m->u + m->x; break;
     case VR_X: *v = m->x; break;
@@ -72,6 +75,7 @@ ModelStatus model_set_real(Model *m, unsigned vr, double v) {
     case VR_RESET: m->reset = v; break;
     case VR_T_EVENT: m->t_event = v; break;
     case VR_FAIL_AT: m->fail_at = v; break;
+    case VR_STOP_AT: m->stop_at = v; break;
     case VR_U: m->u = v; break;
     case VR_X: m->x = v; break;
     default: return unknown(m, vr);
@@ -147,6 +151,14 @@ ModelStatus model_event_update(Model *m, int *states_changed, int *terminate, do
     *states_changed = 0; *terminate = 0;
     discrete_update(m, states_changed);
     *next_time = (m->t_event >= 0 && !m->step_done) ? m->t_event : -1.0;
+    if (m->stop_at >= 0) {
+        if (m->time >= m->stop_at - 1e-9) {
+            *terminate = 1;
+            snprintf(m->message, sizeof m->message, "probe: stop requested at t=%g", m->time);
+        } else if (*next_time < 0 || m->stop_at < *next_time) {
+            *next_time = m->stop_at;
+        }
+    }
     return MODEL_OK;
 }
 
@@ -158,5 +170,9 @@ ModelStatus model_do_step(Model *m, double t, double h) {
     m->time = t + h;
     int changed = 0;
     discrete_update(m, &changed);
+    if (m->stop_at >= 0 && m->time >= m->stop_at - 1e-9) {
+        snprintf(m->message, sizeof m->message, "probe: stop requested at t=%g", m->time);
+        return MODEL_DISCARD;
+    }
     return MODEL_OK;
 }
