@@ -13,7 +13,7 @@ from .api import FmiCallError, FmiInstance
 from .events import ModelExchangeEvents
 from .build import BuildError, ensure_built, is_source_folder
 from .model import FmuSpec, inspect_fmu
-from .ports import REAL_TYPES, start_values, map_ports, port_hint, resolve_starts
+from .ports import REAL_TYPES, OutOfRange, input_converter, start_values, map_ports, port_hint, resolve_starts
 
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
 _live: dict[tuple[str, str], int] = {}
@@ -32,8 +32,6 @@ def resolve_path(path: str) -> Path:
     return Path.cwd() / p
 
 
-def _to_int(v: float) -> int:
-    return int(round(v))
 
 
 class FmuBlock(ModelExchangeEvents, Block):
@@ -383,7 +381,7 @@ class FmuBlock(ModelExchangeEvents, Block):
             if fmi.fmi3:
                 args += (c_size_t(n),)
             conv = None if vtype in REAL_TYPES else (float if get else
-                                                     (bool if vtype == "Boolean" else _to_int))
+                                                     input_converter(vtype, fmi.fmi3))
             out.append((fmi.raw(name), args, buf, segs_t, conv, name))
         return tuple(out)
 
@@ -404,12 +402,25 @@ class FmuBlock(ModelExchangeEvents, Block):
                     buf[a:b] = lst
                 else:
                     o = off if off > 0 else 0
-                    for k in range(b - a):
-                        x = lst[o + k]
-                        buf[a + k] = x if conv is None else conv(x)
+                    try:
+                        for k in range(b - a):
+                            x = lst[o + k]
+                            buf[a + k] = x if conv is None else conv(x)
+                    except OutOfRange as e:
+                        raise self._range_error(e, lst, o + k, t) from None
             st = fn(*args)
             if st > 1:
                 raise self._fail(name, st, t, args)
+
+    def _range_error(self, e: OutOfRange, lst: list, k: int, t: float) -> BlockError:
+        port = next((m for m in self._in_maps if getattr(self, m.name) is lst), None)
+        where = f"input '{port.name}'" if port else "an input"
+        if port is not None and port.size > 1:
+            where += f" element {k}"
+        var = f" (FMU variable {port.variables[0].name if port.size == 1 else port.label})" \
+            if port else ""
+        return BlockError(f"{self._label}: {where}{var} got {e.value!r} at t={t:.9g} s, "
+                          f"outside the range of {e.vtype} ({e.allowed})", port=port and port.name)
 
     def _pull(self, t: float) -> None:
         for fn, args, buf, segs, conv, name in self._pull_x:

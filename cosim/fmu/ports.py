@@ -379,6 +379,39 @@ def _unknown_hint(spec: FmuSpec, name: str, groups: dict[str, Group]) -> str | N
     return did_you_mean(name, groups) or f"inputs/outputs: {', '.join(groups) or 'none'}"
 
 
+INT_RANGES = {"Int8": 8, "UInt8": -8, "Int16": 16, "UInt16": -16, "Int32": 32, "UInt32": -32,
+              "Int64": 64, "UInt64": -64, "Integer": 32}
+"""Bits of each FMI integer type (negative: unsigned); FMI 2 Enumeration is 32-bit, 3 64."""
+
+
+class OutOfRange(ValueError):
+    """A value an FMU input of this type cannot hold (raised by the input converters)."""
+
+    def __init__(self, value: float, vtype: str, allowed: str):
+        super().__init__(value)
+        self.value, self.vtype, self.allowed = value, vtype, allowed
+
+
+def input_converter(vtype: str, fmi3: bool):
+    """float -> the value an FMU input of ``vtype`` gets; OutOfRange where it cannot hold
+    the value (integers outside the type's range, NaN/Inf into Integer or Boolean)."""
+    if vtype == "Boolean":
+        def conv(x: float) -> bool:
+            if x != x or x in (math.inf, -math.inf):
+                raise OutOfRange(x, vtype, "a finite number (0 = false)")
+            return bool(x)
+        return conv
+    bits = INT_RANGES.get(vtype, 64 if fmi3 else 32)
+    lo, hi = (0, 2 ** -bits - 1) if bits < 0 else (-2 ** (bits - 1), 2 ** (bits - 1) - 1)
+    low, high = lo - 0.5, hi + 0.5
+
+    def conv(x: float) -> int:
+        if not low <= x < high:          # NaN fails too
+            raise OutOfRange(x, vtype, f"{lo}..{hi}")
+        return int(round(x))
+    return conv
+
+
 # ---- start values --------------------------------------------------------------------
 def _settable(v) -> bool:
     if v.variability == "constant" or v.causality in ("independent", "calculatedParameter"):
@@ -400,7 +433,11 @@ def _coerce(v, value: Any, label: str, shown: str):
                 (isinstance(value, float) and not value.is_integer()):
             bad = "an integer"
         else:
-            return int(value)
+            try:
+                return input_converter(t, True)(value)
+            except OutOfRange as e:
+                raise ParameterError(f"{label}: start.{shown}: {value!r} is outside the range "
+                                     f"of {t} ({e.allowed})", "start") from None
     elif t == "Boolean":
         if isinstance(value, bool) or value in (0, 1):
             return bool(value)
