@@ -126,7 +126,11 @@ class Simulation:
         """Initialise the blocks (producers first), then bind the tasks and the solver."""
         sim = self.spec.simulation
         stop = self.n_steps * self.h
+        done: list = []
         for node in self._init_order():
+            if getattr(node.block, "initial_inputs", False):
+                self._initial_outputs(done)
+            done.append(node)
             ctx = make_context(self.h, self.h * node.period, stop, sim.seed, node.name,
                                log=self._log(node.name), publish=self._publish(node.name),
                                stop=self._stopper(node.name))
@@ -152,11 +156,31 @@ class Simulation:
             self._stepper = make_stepper(self.spec.simulation.solver, [x for _, x in states],
                                          [n.block.derivatives for n, _ in states], run_minor)
 
+    def _initial_outputs(self, done: list) -> None:
+        """Before a block with ``initial_inputs`` (an FMU: initialization mode reads its
+        inputs) initializes: the outputs at t=0 of the blocks initialized so far (its
+        drivers come first in the evaluation order), outside algebraic loops."""
+        single = {u for u in self.plan.order if isinstance(u, str)}
+        for node in done:
+            if node.name in single and node.has_output:
+                try:
+                    node.block.output(0.0)
+                except CosimError:
+                    raise
+                except Exception as exc:
+                    raise RunError(f"output at t=0 (before initializing the blocks it drives) "
+                                   f"failed: {type(exc).__name__}: {exc}", block=node.name,
+                                   time=0.0) from exc
+
     def _init_order(self) -> list:
-        """Blocks in evaluation order (producers before consumers), then any others."""
+        """Blocks in evaluation order (producers before consumers), then any others; a
+        block evaluated in parts (listed twice) with ``initial_inputs`` at its last part."""
         names: list[str] = []
+        nodes = self.model.nodes
         for unit in self.plan.order:
             for b in ([unit] if isinstance(unit, str) else unit.blocks):
+                if b in names and getattr(nodes[b].block, "initial_inputs", False):
+                    names.remove(b)
                 if b not in names:
                     names.append(b)
         names += [n for n in self.model.nodes if n not in names]

@@ -59,6 +59,7 @@ class FmuBlock(ModelExchangeEvents, Block):
 
     type_name = "fmu"
     sample_time = BASE
+    initial_inputs = True    # the engine evaluates the drivers' outputs before initialize
     params = (
         Param("path", kind="str", default=REQUIRED,
               doc="a .fmu file, or an FMU source folder (built into <folder>/build/ if stale)"),
@@ -185,6 +186,7 @@ class FmuBlock(ModelExchangeEvents, Block):
             t0 = self._t0 = float(ctx.extra.get("start_time", 0.0)) if ctx.extra else 0.0
             fmi.enter_initialization(t0)
             fmi.set_values(self._input_starts, per)
+            fmi.set_values(self._initial_inputs(), per)
             self._prepare(ctx)
             fmi.exit_initialization()
             if spec.kind == "me":
@@ -204,6 +206,24 @@ class FmuBlock(ModelExchangeEvents, Block):
         except ParameterError:
             self.terminate()
             raise
+
+    def _initial_inputs(self) -> list:
+        """(variable, values) of the inputs whose elements are all driven (not NaN, see
+        ports.UNDRIVEN) and valid for their type: the drivers' outputs at t0."""
+        out = []
+        for m in self._in_maps:
+            lst, off = getattr(self, m.name, None), 0
+            conv = input_converter(m.vtype, self._spec.fmi3) if m.vtype not in REAL_TYPES \
+                else float
+            for v, n in zip(m.variables, m.sizes):
+                vals = list(lst[off:off + n]) if lst is not None else []
+                off += n
+                if len(vals) == n and all(x == x for x in vals):
+                    try:
+                        out.append((v, [conv(x) for x in vals]))
+                    except OutOfRange:
+                        pass                     # reported at the first evaluation
+        return out
 
     def _isolated(self, ctx) -> bool:
         mode = self.isolate

@@ -110,6 +110,7 @@ class Host:
                                               for pr in type(block).params},
                "unzip": str(unzip), "step": ctx.step, "period": ctx.period,
                "stop_time": ctx.stop_time, "extra": dict(ctx.extra or {}),
+               "inputs0": {name: list(getattr(block, name)) for name, _, _ in ins},
                "ins": ins, "outs": outs, "nx": nx, "n": n, "tofs": self.tofs}
         cfg["params"]["isolate"] = "none"
         cfg["params"]["timeout"] = 0.0
@@ -392,7 +393,7 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
     block = None
     try:
         block = create(FmuBlock, cfg["name"], cfg["params"])
-        ins = {name: [float("nan")] * (b - a) for name, a, b in cfg["ins"]}
+        ins = {name: list(cfg["inputs0"][name]) for name, a, b in cfg["ins"]}
         outs = {name: [0.0] * (b - a) for name, a, b in cfg["outs"]}
         bind(block, ins, outs, n_states=cfg["nx"] if cfg["nx"] else None)
         block._given_unzip = cfg["unzip"]

@@ -158,13 +158,15 @@ def test_multi_value_set_refused_at_initialization_says_per_variable_works(pyfmu
            "set_mode: per_variable" in line
 
 
-def test_multi_value_set_refused_at_the_first_step_says_per_variable_works(pyfmu, tmp_path):
+def test_multi_value_set_refused_at_initialization_says_per_variable_works(pyfmu, tmp_path):
+    # the drivers' values reach the FMU in initialization mode (issue 14), so the refused
+    # multi-value call is the one there: a set-up error (exit 2)
     d = diagram(tmp_path, pyfmu.single_set, blocks="c: {type: constant, params: {value: [1, 2]}}",
                 conns="- c.y -> m.a")
     proc = cosim("run", d)
-    assert proc.returncode == 1, proc.stderr
+    assert proc.returncode == 2, proc.stderr
     (line,) = proc.stderr.strip().splitlines()
-    assert "fmi2SetReal returned fmi2Fatal at t=0 s" in line and "set_mode: per_variable" in line
+    assert "fmi2SetReal returned fmi2Fatal" in line and "set_mode: per_variable" in line
 
 
 def test_per_variable_set_mode_runs_it_like_fmpy(pyfmu, tmp_path):

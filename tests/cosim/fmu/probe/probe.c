@@ -7,6 +7,7 @@
  *   n_out = n_in + events      flag_out = !flag_in         (Integer / Boolean, discrete)
  *   fail_at >= 0:              doStep / derivatives return fail_status once t >= fail_at
  *   init_fail = 1:             exitInitializationMode returns an error
+ *   init_fail = 2:             ... unless the input u is set (non-zero) at initialization
  *   stop_at >= 0:              at t >= stop_at the model asks to end the simulation
  *                              (doStep: MODEL_DISCARD; event update: terminate)
  *   fail_status 11 / 12:       at fail_at, crash (SIGSEGV) / loop forever instead
@@ -112,6 +113,11 @@ size_t model_array_size(unsigned vr) { (void)vr; return 1; }
 
 ModelStatus model_initialize(Model *m, double t) {
     m->time = t;
+    if (m->init_fail == 2 && m->u != 0.0) return MODEL_OK;
+    if (m->init_fail == 2) {
+        snprintf(m->message, sizeof m->message, "probe: u=0 at initialization is not a legal value");
+        return MODEL_ERROR;
+    }
     if (m->init_fail) {
         snprintf(m->message, sizeof m->message, "probe: initialization failure requested");
         return MODEL_ERROR;
