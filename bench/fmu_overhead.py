@@ -7,7 +7,9 @@ object's raw ctypes functions (``fmu._functions``, prototyped by fmpy) with prea
 buffers. Prints us per step and the ratio (target <= 1.3x). Loop C, for reference: the same
 calls through unprototyped pointers with pre-built ctypes arguments, the technique the block
 uses per step (fmpy's argtype conversion costs more than these small C functions), i.e. the
-floor for any Python driver. Builds fmus/dc_motor/build/dc_motor.fmu if needed.
+floor for any Python driver. Loop D: the block with ``isolate: process`` (the FMU in a
+child process, shared memory + pipe handshake): us per step and the added cost against
+loop A (target <= 10 us added). Builds fmus/dc_motor/build/dc_motor.fmu if needed.
 
     /work/venv/bin/python bench/fmu_overhead.py [--steps N] [--repeat R]
 """
@@ -24,12 +26,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_block(fmu: Path, steps: int, h: float) -> float:
+def run_block(fmu: Path, steps: int, h: float, isolate: str = "none") -> float:
     from cosim.fmu.block import FmuBlock
     from cosim.testing import harness
 
     command, omega = [0.0, 0.0], [0.0, 0.0]
-    b = harness(FmuBlock, {"path": str(fmu), "kind": "cs", "start": {"tau_i": 0.01}},
+    b = harness(FmuBlock, {"path": str(fmu), "kind": "cs", "start": {"tau_i": 0.01},
+                           "isolate": isolate},
                 inputs={"command": command, "omega": omega}, step=h, stop_time=steps * h)
     out, upd = b.output, b.update
     t0 = time.perf_counter()
@@ -145,17 +148,20 @@ def main() -> None:
 
     fmu = ensure_built(ROOT / "fmus" / "dc_motor")
     h = 1e-3
-    best_b = best_d = best_f = math.inf
+    best_b = best_d = best_f = best_i = math.inf
     for _ in range(args.repeat):              # interleaved, best of R
         best_b = min(best_b, run_block(fmu, args.steps, h))
+        best_i = min(best_i, run_block(fmu, args.steps, h, "process"))
         best_d = min(best_d, run_direct(fmu, args.steps, h))
         best_f = min(best_f, run_direct(fmu, args.steps, h, prototyped=False))
-    us_b, us_d, us_f = (x / args.steps * 1e6 for x in (best_b, best_d, best_f))
+    us_b, us_d, us_f, us_i = (x / args.steps * 1e6 for x in (best_b, best_d, best_f, best_i))
     print(f"dc_motor FMU, {args.steps} steps of {h * 1e3:g} ms (best of {args.repeat})")
     print(f"  fmu block (output+update):            {us_b:7.2f} us/step")
     print(f"  fmpy direct (fmpy's raw functions):   {us_d:7.2f} us/step")
     print(f"  floor (unprototyped, pre-built args): {us_f:7.2f} us/step")
     print(f"  ratio block/direct: {us_b / us_d:.2f}x (target <= 1.3x); block/floor: {us_b / us_f:.2f}x")
+    print(f"  fmu block, isolate: process:          {us_i:7.2f} us/step, {us_i - us_b:+.2f} us "
+          f"added ({us_i / us_b:.2f}x in-process; target <= 10 us added)")
     best_m = min(run_master(fmu, args.steps, h) for _ in range(args.repeat))
     us_m = best_m / args.steps * 1e6
     print(f"  diagram run by the master (2 sources + the FMU): {us_m:7.2f} us/step, "

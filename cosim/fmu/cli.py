@@ -9,6 +9,7 @@ Exit codes: 0 ok, 1 build failure or validation problems, 2 bad input.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from ..errors import CosimError, ParameterError
@@ -48,13 +49,13 @@ def cmd_build(args: argparse.Namespace) -> int:
 
     folder = Path(args.folder)
     if not is_source_folder(folder):
-        print(f"error: {folder} is not an FMU source folder (needs modelDescription.xml and sources/)")
+        _err(f"{folder} is not an FMU source folder (needs modelDescription.xml and sources/)")
         return 2
     try:
         fmus = build(folder, Path(args.out) if args.out else None,
                      f"{args.fmi}.0" if args.fmi else None)
     except BuildError as e:
-        print(f"error: {e}")
+        _err(str(e))
         return 1
     code = 0
     for fmu in fmus:
@@ -76,10 +77,16 @@ def cmd_info(args: argparse.Namespace) -> int:
     try:
         block.check()
     except (ParameterError, CosimError) as e:
-        print(f"error: {e}" + (f" (hint: {e.hint})" if getattr(e, "hint", None) else ""))
+        _err(f"{e}" + (f" (hint: {e.hint})" if getattr(e, "hint", None) else ""))
         return 2
     print(describe(block))
     return 0
+
+
+def _err(message: str) -> None:
+    """A `cosim fmu` error: one line per line of the message, on stderr, prefixed cosim:."""
+    for line in message.splitlines() or [""]:
+        print(f"cosim: {line}" if line.strip() else line, file=sys.stderr)
 
 
 def _diagram_info(args: argparse.Namespace) -> int:
@@ -89,14 +96,13 @@ def _diagram_info(args: argparse.Namespace) -> int:
     try:
         model = check(args.fmu)
     except CosimError as e:
-        print(str(e) if str(e).lstrip().startswith(("error", "/", ".")) or ": error:" in str(e)
-              else f"error: {e}")
+        _err(str(e).strip())
         return 2
     nodes = {n: node for n, node in model.nodes.items() if isinstance(node.block, FmuBlock)}
     if args.block:
         if args.block not in nodes:
-            print(f"error: {args.fmu}: no fmu block {args.block!r} (fmu blocks: "
-                  f"{', '.join(nodes) or 'none'})")
+            _err(f"{args.fmu}: no fmu block {args.block!r} (fmu blocks: "
+                 f"{', '.join(nodes) or 'none'})")
             return 2
         nodes = {args.block: nodes[args.block]}
     if not nodes:

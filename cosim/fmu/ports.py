@@ -517,6 +517,11 @@ def port_hint(spec: FmuSpec, ins: list[PortMap], outs: list[PortMap], name: str,
                 return f"FMU variable {name!r} is exposed as port {m.name!r}"
     v = spec.variable(name) or spec.variable(f"{name}[1]")
     if v is not None:
+        if v.causality in ("input", "output") and v.type not in PORT_TYPES:
+            return (f"{name!r} is a {v.type} {v.causality} of the FMU: only numeric and "
+                    "Boolean variables are ports" + (" (set a String input with "
+                                                     f"params.start: {{{name}: ...}})"
+                                                     if v.causality == "input" else ""))
         if v.causality in ("parameter", "structuralParameter"):
             return (f"{name!r} is an FMU parameter, not a port: set it with "
                     f"params.start: {{{name}: ...}}")

@@ -95,9 +95,12 @@ def test_cli_build_and_info(tmp_path, capsys):
 
 def test_cli_errors(tmp_path, capsys):
     assert cli(["fmu", "build", str(tmp_path)]) == 2
-    assert "not an FMU source folder" in capsys.readouterr().out
+    err = capsys.readouterr().err
+    assert err.startswith("cosim: ") and "not an FMU source folder" in err
     assert cli(["fmu", "info", str(tmp_path / "none.fmu")]) == 2
-    assert "no such file" in capsys.readouterr().out
+    cap = capsys.readouterr()
+    assert cap.err.startswith("cosim: ") and "no such file" in cap.err and not cap.out
     folder = copy_motor(tmp_path / "dc_motor")
     (folder / "sources" / "dc_motor.c").write_text("broken(\n")
     assert cli(["fmu", "build", str(folder)]) == 1
+    assert capsys.readouterr().err.startswith("cosim: ")
