@@ -103,8 +103,9 @@ class FmuBlock(ModelExchangeEvents, Block):
         if spec.kind == "me" and self.period > 0:
             raise ParameterError("applies to co-simulation only (model exchange runs at every "
                                  "solver stage)", "period")
+        self._rename_notes: list[str] = []
         ins, outs = map_ports(spec, self.ports, self.feedthrough, self._is_reserved,
-                              self.elements, self.optional)
+                              self.elements, self.optional, self._rename_notes)
         self._spec: FmuSpec = spec
         self._in_maps, self._out_maps = ins, outs
         starts = resolve_starts(spec, self.start)

@@ -169,7 +169,7 @@ def describe(block, unconnected: dict[str, list[int]] | None = None) -> str:
         unit = v.unit or (v.declaredType.unit if v.declaredType else None)
         lines.append(f"    {v.name} = {v.start} {unit or ''}  {v.type}"
                      + (f"  {v.description}" if v.description else ""))
-    notes = port_groups(spec)[1]
+    notes = port_groups(spec)[1] + list(getattr(block, "_rename_notes", []))
     if notes:
         lines.append("  notes:")
         lines += [f"    {n}" for n in notes]

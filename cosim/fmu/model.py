@@ -121,7 +121,15 @@ def inspect_fmu(path: Path, kind: str = "auto", fmi_version: str = "auto") -> Fm
               f"{fmi_version} FMU")
     available = [k for k, iface in (("cs", md.coSimulation), ("me", md.modelExchange)) if iface]
     if not available:
-        _fail(path, "offers neither co-simulation nor model exchange", "kind")
+        se = getattr(md, "scheduledExecution", None) is not None
+        _fail(path, "offers only Scheduled Execution, which is not supported (co-simulation "
+              "and model exchange are)" if se else
+              "offers neither co-simulation nor model exchange", "kind")
+    clocks = [v.name for v in md.modelVariables if v.type == "Clock"]
+    if clocks:
+        _fail(path, f"has clocks ({', '.join(clocks[:3])}{', ...' if len(clocks) > 3 else ''}),"
+              " which are not supported (no clocked variables, no co-simulation event mode)",
+              "path")
     if kind in ("auto", "", None):
         kind = available[0]
     elif kind not in available:

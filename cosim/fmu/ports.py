@@ -226,8 +226,8 @@ def _targets(port: str, target: Any, label: str) -> list[str]:
 
 
 def map_ports(spec: FmuSpec, renames: dict, feedthrough: dict, is_reserved,
-              elements: dict | None = None,
-              optional: Any = ()) -> tuple[list[PortMap], list[PortMap]]:
+              elements: dict | None = None, optional: Any = (),
+              notes: list | None = None) -> tuple[list[PortMap], list[PortMap]]:
     """The block's input and output PortMaps (renames applied, feedthrough decided,
     element names and optional inputs from the FMU's annotation or the params)."""
     label = spec.label
@@ -252,9 +252,20 @@ def map_ports(spec: FmuSpec, renames: dict, feedthrough: dict, is_reserved,
             raise ParameterError(f"{label}: ports.{port} joins variables of different causality "
                                  "or type", "ports")
         chosen.append((port, gs))
+    taken = {port for port, _ in chosen} | {sanitize(b) for b in groups if b not in used}
     for base, g in groups.items():
         if base not in used:
-            chosen.append((sanitize(base), [g]))
+            port = sanitize(base)
+            if port and is_reserved(port):       # a block attribute: mapped automatically
+                new = f"{port}_fmu"
+                while new in taken or is_reserved(new):
+                    new += "_"
+                taken.add(new)
+                if notes is not None:
+                    notes.append(f"FMU variable {base!r} is port {new!r} ({port!r} is a name "
+                                 f"the block uses itself; rename with ports: {{name: {base!r}}})")
+                port = new
+            chosen.append((port, [g]))
     seen: dict[str, str] = {}
     for port, gs in chosen:
         fmu = ", ".join(g.fmu_name for g in gs)

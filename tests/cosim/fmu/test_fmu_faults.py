@@ -120,9 +120,11 @@ def test_unknown_port_in_renaming_and_feedthrough(motor):
 
 def test_port_name_colliding_with_the_block(tmp_path, probe):
     fmu = rewrite_fmu(probe.fmu2, tmp_path / "clash.fmu", a=('name="y"', 'name="path"'))
-    e = setup_error(fmu)
-    assert "would become port 'path', a name the block uses itself" in str(e)
-    assert "ports:" in e.hint
+    b = harness(FmuBlock, {"path": str(fmu)})             # mapped automatically, with a note
+    assert "path_fmu" in [p.name for p in b.port_specs()[1]]
+    from cosim.fmu.cli import describe
+    assert "FMU variable 'path' is port 'path_fmu'" in describe(b)
+    b.terminate()
     b = harness(FmuBlock, {"path": str(fmu), "ports": {"y_out": "path"}})
     assert "y_out" in [p.name for p in b.port_specs()[1]]
     b.terminate()
@@ -234,3 +236,18 @@ def test_bad_param_shapes(motor):
     assert setup_error(motor.fmu2, start=[1, 2]).param == "start"
     assert setup_error(motor.fmu2, fmi_version="4").param == "fmi_version"
     assert "co-simulation only" in str(setup_error(motor.fmu2, kind="me", period=0.01))
+
+
+def test_clocked_fmu_is_refused_naming_the_feature(tmp_path, probe):
+    fmu = rewrite_fmu(probe.fmu3, tmp_path / "clocked.fmu",
+                      a=("</ModelVariables>", '<Clock name="clk" valueReference="99" '
+                         'causality="input" intervalVariability="triggered"/></ModelVariables>'))
+    e = setup_error(fmu)
+    assert "has clocks (clk), which are not supported" in str(e)
+
+
+def test_input_named_like_a_block_attribute_is_mapped_automatically(tmp_path, probe):
+    fmu = rewrite_fmu(probe.fmu2, tmp_path / "ctx.fmu", a=('name="u"', 'name="ctx"'))
+    b = harness(FmuBlock, {"path": str(fmu), "optional": True})
+    assert "ctx_fmu" in [p.name for p in b.port_specs()[0]]
+    b.terminate()
