@@ -96,9 +96,15 @@ def test_sigterm_and_sigint_work_while_the_fmu_hangs(tmp_path, probe):
         proc = subprocess.Popen([*COSIM, "run", str(d), "-o",
                                  str(tmp_path / "t.mcap"), "-q"], stderr=subprocess.PIPE,
                                 text=True)
-        wait_until_spinning(proc.pid)
-        proc.send_signal(sig)
-        _, err = proc.communicate(timeout=30)
+        try:
+            wait_until_spinning(proc.pid)
+            proc.send_signal(sig)
+            _, err = proc.communicate(timeout=30)
+        finally:
+            if proc.poll() is None:              # never leave a run (and its FMU) behind
+                proc.send_signal(signal.SIGTERM)
+                proc.send_signal(signal.SIGTERM)
+                proc.wait(timeout=30)
         assert proc.returncode not in (None, -9), err
         assert f"stopped by {sig.name} while the FMU was in fmi2DoStep at t=0.5 s" in err, err
         assert not left_behind(proc.pid)
