@@ -316,11 +316,11 @@ class Host:
         """Terminate and free the FMU in the child (if it is alive), end the child."""
         try:
             if self.proc is not None and not self.dead and self.proc.poll() is None:
-                try:
-                    if self.pending is not None:
-                        self._finish_pending()
-                except BlockError:
-                    pass
+                if self.pending is not None:          # a doStep still running: bounded
+                    self.pending = None
+                    if not self.poller.poll(CLOSE_WAIT * 1000.0) or \
+                            os.read(self.rfd, 1) not in (b"k", b"l", b"s", b"e"):
+                        self.dead = True
                 if not self.dead:
                     try:
                         os.write(self.wfd, b"q")
