@@ -93,6 +93,8 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     r.add_argument("--no-record", action="store_true", help="run without writing a trace")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
     _add_no_modules(r)
+    r.add_argument("--isolate-fmus", action="store_true",
+                   help="run every fmu block (isolate: auto) in its own process")
     r.set_defaults(func=cmd_run)
 
     v = _add(sub, "validate", "check diagrams without running them",
@@ -255,6 +257,8 @@ def _load_model(path: str, overrides: list[str], stop_time: float | None = None,
 
 def cmd_run(args) -> int:
     from .runner import run_diagram
+    if args.isolate_fmus:
+        os.environ["COSIM_FMU_ISOLATION"] = "process"   # cosim.fmu.block.ISOLATE_ENV
     model = _load_model(args.diagram, args.set, args.stop_time, args.no_modules)
     out = None if args.no_record else (args.output or str(Path("traces") /
                                                           f"{Path(args.diagram).stem}.mcap"))

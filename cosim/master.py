@@ -43,6 +43,14 @@ class RunResult:
     loop_iterations: dict[str, float] = field(default_factory=dict)
 
 
+class StopRun(Exception):
+    """Raised by ``ctx.stop(reason)``: a block ends the run normally after this step."""
+
+    def __init__(self, block: str, reason: str, t_end: float):
+        super().__init__(reason)
+        self.block, self.reason, self.t_end = block, reason, t_end
+
+
 class Simulation:
     """Runs a checked Model. ``recorders`` receive capture(k) at recorded steps.
 
@@ -95,6 +103,12 @@ class Simulation:
                     r.log(t_ns, level, block, message)
         return log
 
+    def _stopper(self, block: str):
+        def stop(reason: str, t_end: float) -> None:
+            self._log(block)("info", f"stops the run at t={t_end:.9g} s: {reason}")
+            raise StopRun(block, reason, t_end)
+        return stop
+
     def _publish(self, block: str):
         def publish(topic: str, schema_name: str, message: dict, schema: dict | None = None):
             t_ns = int(round(self.time_now * 1e9))
@@ -112,9 +126,14 @@ class Simulation:
         """Initialise the blocks (producers first), then bind the tasks and the solver."""
         sim = self.spec.simulation
         stop = self.n_steps * self.h
+        done: list = []
         for node in self._init_order():
+            if getattr(node.block, "initial_inputs", False):
+                self._initial_outputs(done)
+            done.append(node)
             ctx = make_context(self.h, self.h * node.period, stop, sim.seed, node.name,
-                               log=self._log(node.name), publish=self._publish(node.name))
+                               log=self._log(node.name), publish=self._publish(node.name),
+                               stop=self._stopper(node.name))
             try:
                 node.block.initialize(ctx)
             except CosimError:
@@ -137,11 +156,31 @@ class Simulation:
             self._stepper = make_stepper(self.spec.simulation.solver, [x for _, x in states],
                                          [n.block.derivatives for n, _ in states], run_minor)
 
+    def _initial_outputs(self, done: list) -> None:
+        """Before a block with ``initial_inputs`` (an FMU: initialization mode reads its
+        inputs) initializes: the outputs at t=0 of the blocks initialized so far (its
+        drivers come first in the evaluation order), outside algebraic loops."""
+        single = {u for u in self.plan.order if isinstance(u, str)}
+        for node in done:
+            if node.name in single and node.has_output:
+                try:
+                    node.block.output(0.0)
+                except CosimError:
+                    raise
+                except Exception as exc:
+                    raise RunError(f"output at t=0 (before initializing the blocks it drives) "
+                                   f"failed: {type(exc).__name__}: {exc}", block=node.name,
+                                   time=0.0) from exc
+
     def _init_order(self) -> list:
-        """Blocks in evaluation order (producers before consumers), then any others."""
+        """Blocks in evaluation order (producers before consumers), then any others; a
+        block evaluated in parts (listed twice) with ``initial_inputs`` at its last part."""
         names: list[str] = []
+        nodes = self.model.nodes
         for unit in self.plan.order:
             for b in ([unit] if isinstance(unit, str) else unit.blocks):
+                if b in names and getattr(nodes[b].block, "initial_inputs", False):
+                    names.remove(b)
                 if b not in names:
                     names.append(b)
         names += [n for n in self.model.nodes if n not in names]
@@ -171,6 +210,9 @@ class Simulation:
                 if self._stop and k <= last:
                     reason, completed = "stopped on request", False
                     break
+        except StopRun as exc:
+            k = self._final_step(exc)
+            reason, completed = f"stopped by block '{exc.block}': {exc.reason}", True
         except RunError:
             raise
         except BlockError as exc:
@@ -187,6 +229,16 @@ class Simulation:
         done = min(k, self.n_steps + 1)
         return RunResult(done, max(0, done - 1) * self.h, completed, reason,
                          time.perf_counter() - t0, list(self.warnings), stats)
+
+    def _final_step(self, exc: StopRun) -> int:
+        """After ctx.stop(reason, t_end): the outputs at t_end (redone if the stop came in
+        that step's output phase) are computed and recorded; returns the steps done."""
+        final = min(self.n_steps, max(self._now[0], int(round(exc.t_end / self.h))))
+        try:
+            self._run_steps(final, final + 1, final)
+        except StopRun:
+            pass
+        return final + 1
 
     def _compile(self):
         from .codegen import compile_chunk

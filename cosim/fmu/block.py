@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 from ctypes import byref, c_bool, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 
@@ -13,9 +14,11 @@ from .api import FmiCallError, FmiInstance
 from .events import ModelExchangeEvents
 from .build import BuildError, ensure_built, is_source_folder
 from .model import FmuSpec, inspect_fmu
-from .ports import REAL_TYPES, start_values, map_ports, port_hint, resolve_starts
+from .ports import REAL_TYPES, OutOfRange, input_converter, start_values, map_ports, port_hint, resolve_starts
 
 _live: dict[tuple[str, str], int] = {}
+ISOLATE_ENV = "COSIM_FMU_ISOLATION"
+"""Environment variable (set by ``cosim run --isolate-fmus``): the default of ``isolate:``."""
 
 
 def resolve_path(path: str) -> Path:
@@ -31,8 +34,6 @@ def resolve_path(path: str) -> Path:
     return p
 
 
-def _to_int(v: float) -> int:
-    return int(round(v))
 
 
 class FmuBlock(ModelExchangeEvents, Block):
@@ -60,6 +61,7 @@ class FmuBlock(ModelExchangeEvents, Block):
 
     type_name = "fmu"
     sample_time = BASE
+    initial_inputs = True    # the engine evaluates the drivers' outputs before initialize
     params = (
         Param("path", kind="str", default=REQUIRED,
               doc="a .fmu file, or an FMU source folder (built into <folder>/build/ if stale)"),
@@ -77,6 +79,13 @@ class FmuBlock(ModelExchangeEvents, Block):
         Param("log", kind="choice", default="warnings", choices=("warnings", "debug", "off"),
               doc="FMU logging into /log: warnings = messages of status warning or worse, "
                   "debug = all, off = instantiate with logging off"),
+        Param("isolate", kind="choice", default="auto", choices=("auto", "none", "process"),
+              doc="process = run the FMU in a child process (survives crashes; needed for "
+                  "timeout); auto = the diagram's simulation.fmu_isolation or "
+                  "cosim run --isolate-fmus, else none"),
+        Param("timeout", kind="float", default=0.0, unit="s", low=0.0,
+              doc="wall seconds per FMI call before the run fails (0 = none); implies "
+                  "isolate: process"),
         Param("set_mode", kind="choice", default="multi", choices=("multi", "per_variable"),
               doc="multi = one fmiSet call per type; per_variable = one value reference "
                   "per call (for FMUs that mishandle multi-value calls)"),
@@ -96,8 +105,9 @@ class FmuBlock(ModelExchangeEvents, Block):
         if spec.kind == "me" and self.period > 0:
             raise ParameterError("applies to co-simulation only (model exchange runs at every "
                                  "solver stage)", "period")
+        self._rename_notes: list[str] = []
         ins, outs = map_ports(spec, self.ports, self.feedthrough, self._is_reserved,
-                              self.elements, self.optional)
+                              self.elements, self.optional, self._rename_notes)
         self._spec: FmuSpec = spec
         self._in_maps, self._out_maps = ins, outs
         starts = resolve_starts(spec, self.start)
@@ -165,8 +175,12 @@ class FmuBlock(ModelExchangeEvents, Block):
         if _live.get(self._live_key):
             ctx.warn(f"{spec.label}: another live instance is also named {name!r}")
         _live[self._live_key] = _live.get(self._live_key, 0) + 1
+        if self._isolated(ctx):
+            self._start_host(ctx)
+            return
+        given = getattr(self, "_given_unzip", None)
         try:
-            self._unzip = unpack.acquire(
+            self._unzip = Path(given) if given else unpack.acquire(
                 spec.path, private=bool(spec.interface.canBeInstantiatedOnlyOncePerProcess))
             fmi = self._fmi = FmiInstance(spec, self._unzip, name, ctx.log)
             fmi.instantiate(self.log)
@@ -175,6 +189,7 @@ class FmuBlock(ModelExchangeEvents, Block):
             t0 = self._t0 = float(ctx.extra.get("start_time", 0.0)) if ctx.extra else 0.0
             fmi.enter_initialization(t0)
             fmi.set_values(self._input_starts, per)
+            fmi.set_values(self._initial_inputs(), per)
             self._prepare(ctx)
             fmi.exit_initialization()
             if spec.kind == "me":
@@ -194,6 +209,46 @@ class FmuBlock(ModelExchangeEvents, Block):
         except ParameterError:
             self.terminate()
             raise
+
+    def _initial_inputs(self) -> list:
+        """(variable, values) of the inputs whose elements are all driven (not NaN, see
+        ports.UNDRIVEN) and valid for their type: the drivers' outputs at t0."""
+        out = []
+        for m in self._in_maps:
+            lst, off = getattr(self, m.name, None), 0
+            conv = input_converter(m.vtype, self._spec.fmi3) if m.vtype not in REAL_TYPES \
+                else float
+            for v, n in zip(m.variables, m.sizes):
+                vals = list(lst[off:off + n]) if lst is not None else []
+                off += n
+                if len(vals) == n and all(x == x for x in vals):
+                    try:
+                        out.append((v, [conv(x) for x in vals]))
+                    except OutOfRange:
+                        pass                     # reported at the first evaluation
+        return out
+
+    def _isolated(self, ctx) -> bool:
+        mode = self.isolate
+        if mode == "auto":
+            mode = (ctx.extra or {}).get("fmu_isolation") or os.environ.get(ISOLATE_ENV) or "none"
+        return mode == "process" or self.timeout > 0
+
+    def _start_host(self, ctx) -> None:
+        """isolate: process: the FMU runs in a child process (cosim.fmu.host); this block
+        becomes its proxy (output/update/derivatives bound to the host's)."""
+        from .host import Host
+
+        spec = self._spec
+        self._unzip = unpack.acquire(spec.path, private=True)
+        try:
+            host = self._host = Host(self, ctx, self._unzip, self.timeout)
+        except BaseException:
+            self.terminate()
+            raise
+        self.output, self.update = host.output, host.update
+        if spec.kind == "me":
+            self.derivatives = host.derivatives
 
     def _per_variable_hint(self, inputs: list | None = None) -> str | None:
         """Once, after a multi-value fmiSet call failed at initialization: would the same
@@ -238,6 +293,7 @@ class FmuBlock(ModelExchangeEvents, Block):
         self._pull_x = self._exchange(self._parts(self._out_maps), get=True)
         self._push_out = self._push_der = self._push_disc = ()
         self._nft = ()
+        self._ended = False
         self._disc, self._disc_last = [], []
         self._undriven: dict[str, list[int]] = {}
         if not self._me:
@@ -348,7 +404,7 @@ class FmuBlock(ModelExchangeEvents, Block):
             if fmi.fmi3:
                 args += (c_size_t(n),)
             conv = None if vtype in REAL_TYPES else (float if get else
-                                                     (bool if vtype == "Boolean" else _to_int))
+                                                     input_converter(vtype, fmi.fmi3))
             out.append((fmi.raw(name), args, buf, segs_t, conv, name))
         return tuple(out)
 
@@ -369,12 +425,25 @@ class FmuBlock(ModelExchangeEvents, Block):
                     buf[a:b] = lst
                 else:
                     o = off if off > 0 else 0
-                    for k in range(b - a):
-                        x = lst[o + k]
-                        buf[a + k] = x if conv is None else conv(x)
+                    try:
+                        for k in range(b - a):
+                            x = lst[o + k]
+                            buf[a + k] = x if conv is None else conv(x)
+                    except OutOfRange as e:
+                        raise self._range_error(e, lst, o + k, t) from None
             st = fn(*args)
             if st > 1:
                 raise self._fail(name, st, t, args)
+
+    def _range_error(self, e: OutOfRange, lst: list, k: int, t: float) -> BlockError:
+        port = next((m for m in self._in_maps if getattr(self, m.name) is lst), None)
+        where = f"input '{port.name}'" if port else "an input"
+        if port is not None and port.size > 1:
+            where += f" element {k}"
+        var = f" (FMU variable {port.variables[0].name if port.size == 1 else port.label})" \
+            if port else ""
+        return BlockError(f"{self._label}: {where}{var} got {e.value!r} at t={t:.9g} s, "
+                          f"outside the range of {e.vtype} ({e.allowed})", port=port and port.name)
 
     def _pull(self, t: float) -> None:
         for fn, args, buf, segs, conv, name in self._pull_x:
@@ -393,6 +462,10 @@ class FmuBlock(ModelExchangeEvents, Block):
         """CS: set the driven inputs, get the outputs. ME: also set time and states first."""
         if self._fresh:
             self._bind_inputs()
+        if self._ended:
+            if not self._me:
+                self._pull(t)
+            return
         if self._me:
             self._tv.value = t
             self._set_time(self._cv, self._tv)
@@ -414,6 +487,8 @@ class FmuBlock(ModelExchangeEvents, Block):
         if self._me:
             self._me_update(t)
             return
+        if self._ended:
+            return
         for lst, seen in self._nft:
             if lst != seen:
                 self._push(self._push_out, t)
@@ -421,15 +496,34 @@ class FmuBlock(ModelExchangeEvents, Block):
         self._tv.value = t
         st = self._do_step(self._cv, self._tv, self._hv, *self._step_args)
         if st > 1:
+            if st == 2 and not self._fmi.fmi3 and self._terminated2():
+                self._fmi.mark(st)
+                self._end_run(t, "fmi2DoStep returned fmi2Discard with fmi2Terminated")
             raise self._fail(self._fmi.p + "DoStep", st, t)
         if self._fmi.fmi3 and self._flags3[1].value:
-            raise BlockError(f"{self._label}: fmi3DoStep set terminateSimulation at "
-                             f"t={t:.9g} s{self._said()}")
+            self._end_run(t, "fmi3DoStep set terminateSimulation")
+
+    def _terminated2(self) -> bool:
+        value = c_int(0)
+        st = self._fmi.raw("fmi2GetBooleanStatus")(self._cv, c_int(3), byref(value))  # fmi2Terminated
+        return st <= 1 and bool(value.value)
+
+    def _end_run(self, t: float, what: str) -> None:
+        """The FMU asked to end the simulation in update(t): a normal end. The run stops
+        after the outputs at t + h (held: the FMU is not stepped any more)."""
+        self._ended = True
+        h = self._hv.value if not self._me else self._ctx.step
+        msg = f"{self._label}: the FMU ended the simulation ({what}) at t={t:.9g} s{self._said()}"
+        if self._ctx.stop is None:
+            raise BlockError(msg)
+        self._ctx.stop(msg, t + h)
 
     def derivatives(self, t: float):
         """ME: set time, states (self.x) and inputs; return getDerivatives."""
         if self._fresh:
             self._bind_inputs()
+        if self._ended:
+            return [0.0] * self._nx
         cv = self._cv
         self._tv.value = t
         self._set_time(cv, self._tv)
@@ -451,7 +545,10 @@ class FmuBlock(ModelExchangeEvents, Block):
     # ---- the end ----------------------------------------------------------------------
     def terminate(self) -> None:
         fmi, self._fmi = getattr(self, "_fmi", None), None
+        host, self._host = getattr(self, "_host", None), None
         try:
+            if host is not None:
+                host.close()
             if fmi is not None:
                 if fmi.c and self._spec.kind == "me" and getattr(self, "_updates", 1) == 0 \
                         and (self._nz or self._disc or self._next_event is not None):
@@ -459,7 +556,8 @@ class FmuBlock(ModelExchangeEvents, Block):
                                    "this model-exchange FMU were not handled")
                 fmi.free()
         finally:
-            unpack.release(getattr(self, "_unzip", None))
+            if not getattr(self, "_given_unzip", None):
+                unpack.release(getattr(self, "_unzip", None))
             self._unzip = None
             key = getattr(self, "_live_key", None)
             if key and _live.get(key):
