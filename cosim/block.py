@@ -21,6 +21,8 @@ state, and ``derivatives(t)`` for continuous state ``self.x`` which the engine i
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Sequence
 
@@ -73,6 +75,8 @@ class Param:
     kind: one of ``float int bool str choice vector matrix any``. ``size`` fixes a
     vector's length; ``low``/``high`` bound every element of numeric kinds; ``choices``
     lists the allowed values of a ``choice``. Everything after the name is keyword-only.
+    NaN is never accepted in a numeric value (also inside an ``any`` value); ``finite=False``
+    lets a parameter take -inf / +inf (e.g. a saturation limit), otherwise Inf is refused too.
     """
 
     name: str = field(kw_only=False)
@@ -84,6 +88,7 @@ class Param:
     high: float | None = None
     choices: tuple = ()
     size: int | None = None
+    finite: bool = True
 
     @property
     def required(self) -> bool:
@@ -93,6 +98,7 @@ class Param:
         """Return ``value`` converted to this parameter's kind, or raise ParameterError."""
         kind = self.kind
         if kind == "any":
+            _check_finite(value, self.name, self.finite)
             return value
         if kind == "bool":
             if isinstance(value, bool):
@@ -117,7 +123,7 @@ class Param:
             self._bound(value)
             return value
         if kind == "float":
-            v = _number(value, self.name)
+            v = _number(value, self.name, self.finite)
             self._bound(v)
             return v
         if kind == "vector":
@@ -125,7 +131,7 @@ class Param:
                 value = [value] * self.size
             if not isinstance(value, (list, tuple)):
                 raise ParameterError(f"expects a list of numbers, got {_show(value)}", self.name)
-            vec = [_number(v, self.name) for v in value]
+            vec = [_number(v, self.name, self.finite) for v in value]
             if self.size is not None and len(vec) != self.size:
                 raise ParameterError(
                     f"expects {self.size} numbers, got {len(vec)}", self.name)
@@ -140,7 +146,7 @@ class Param:
                 raise ParameterError(
                     f"expects a list of rows (list of lists of numbers), got {_show(value)}",
                     self.name)
-            rows = [[_number(v, self.name) for v in r] for r in value]
+            rows = [[_number(v, self.name, self.finite) for v in r] for r in value]
             if rows and any(len(r) != len(rows[0]) for r in rows):
                 raise ParameterError("rows of the matrix differ in length", self.name)
             return rows
@@ -160,10 +166,32 @@ class Param:
         return self.kind
 
 
-def _number(value: Any, name: str) -> float:
+def _number(value: Any, name: str, finite: bool = True) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"expects a number, got {_show(value)}", name)
-    return float(value)
+    try:
+        v = float(value)
+    except OverflowError:
+        raise ParameterError(f"expects a number, got an integer of {len(str(value))} digits "
+                             f"(too large for a float)", name) from None
+    if v != v:
+        raise ParameterError("expects a number, got NaN", name)
+    if finite and v in (math.inf, -math.inf):
+        raise ParameterError(f"must be finite, got {v}", name,
+                             hint="this parameter does not take .inf")
+    return v
+
+
+def _check_finite(value: Any, name: str, finite: bool, depth: int = 0) -> None:
+    """No NaN (and, unless ``finite`` is False, no Inf) anywhere in an ``any`` value."""
+    if isinstance(value, float):
+        _number(value, name, finite)
+    elif depth < 64 and isinstance(value, (list, tuple)):
+        for v in value:
+            _check_finite(v, name, finite, depth + 1)
+    elif depth < 64 and isinstance(value, dict):
+        for v in value.values():
+            _check_finite(v, name, finite, depth + 1)
 
 
 def _show(value: Any) -> str:

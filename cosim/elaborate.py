@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import difflib
 import math
+from dataclasses import dataclass
 
 from .block import BASE, CONTINUOUS, Block
-from .diagram import MAX_PORT_SIZE, ConnectionSpec, DiagramSpec, step_count
+
+from .diagram import MAX_PORT_SIZE, ConnectionSpec, DiagramSpec, SignalSpec, step_count
 from .errors import DiagramError, ParameterError, Problem
 from .graph import Loop, describe_loop, find_loops, loop_allowed
 from .instance import coerce_params, instantiate
@@ -37,6 +39,9 @@ def elaborate(spec: DiagramSpec, registry: Registry | None = None) -> Model:
     n_steps, problem = step_count(spec)
     if problem:
         P.append(problem)
+    _check_allow(spec, P)
+    P.extend(record_plan(spec, nodes)[1])
+    P.extend(record_every(spec)[1])
     if P:
         raise DiagramError(P)
     return Model(spec, nodes, wires, loops, n_steps)
@@ -61,6 +66,124 @@ def _auto_stop_time(spec: DiagramSpec, nodes, P) -> None:
     h = spec.simulation.step
     spec.simulation.stop_time = math.ceil((max(durations) + AUTO_STOP_EXTRA) / h - 1e-9) * h
     spec.simulation.stop_auto = False
+
+
+# -- record: and allow: -----------------------------------------------------------------
+@dataclass(frozen=True)
+class RecordEntry:
+    """One recorded channel as checked: ``indices`` None for the whole port."""
+
+    topic: str
+    block: str
+    port: str
+    indices: tuple[int, ...] | None
+    fields: tuple[str, ...]
+    signal: SignalSpec
+
+
+def record_plan(spec: DiagramSpec, nodes: dict[str, Node]) -> tuple[list[RecordEntry], list[Problem]]:
+    """The ``record:`` section against the sized ports: the channels it records and every
+    problem (unknown signals, topics recorded twice, pose2d/transform2d on fewer than 3
+    elements, element selections out of range). ``cosim validate`` and the run use this."""
+    P: list[Problem] = []
+    out: list[RecordEntry] = []
+    seen: set[str] = set()
+    for s in spec.record.signals:
+        if s.signal is None:
+            for name, node in nodes.items():
+                for port in node.outputs:
+                    _record_entry(out, seen, nodes, name, port, SignalSpec(None), P)
+            continue
+        ep = s.signal
+        node = nodes.get(ep.block)
+        if node is None and ep.block in spec.blocks or node is not None and node.unresolved:
+            continue   # the block's own problem is reported already
+        if node is None or ep.port not in node.outputs:
+            have = list(node.outputs) if node else list(nodes)
+            close = difflib.get_close_matches(ep.port if node else ep.block, have, n=1)
+            P.append(Problem(f"cannot record {ep}: no such output", s.where, block=ep.block,
+                             port=ep.port, hint=(f"did you mean '{close[0]}'? " if close else "")
+                             + ("outputs: " if node else "blocks: ") + ", ".join(have)))
+            continue
+        _record_entry(out, seen, nodes, ep.block, ep.port, s, P)
+    return out, P
+
+
+def _record_entry(out, seen, nodes, block, port, s: SignalSpec, P) -> None:
+    node = nodes[block]
+    n = node.out_sizes.get(port, 1)
+    decl = node.outputs[port]
+    kind = s.kind
+    sel = s.signal.select if s.signal is not None else None
+    indices = None
+    if sel is not None:
+        indices = tuple(sel.resolve(n))
+        bad = [i for i in indices if i >= n]
+        if bad or not indices:
+            P.append(Problem(f"cannot record {s.signal}: index {bad[0] if bad else sel.text} out "
+                             f"of range, {block}.{port} has {n} element{'s' * (n != 1)}",
+                             s.where, block=block, port=port,
+                             hint=f"indices are 0-based: 0 to {n - 1}"))
+            return
+    suffix = "/" + "_".join(map(str, indices)) if indices is not None else ""
+    topic = s.topic or f"/{block}/{port}{suffix}" + ("" if kind == "signal" else f"/{kind}")
+    if topic in seen:
+        if s.signal is not None:
+            P.append(Problem(f"topic {topic!r} recorded twice", s.where,
+                             hint="give one of them its own topic: {signal: ..., topic: /name}"))
+        return
+    width = n if indices is None else len(indices)
+    if kind in ("pose2d", "transform2d"):
+        if width < 3:
+            P.append(Problem(f"'as: {kind}' needs a signal of at least 3 elements [x, y, yaw], "
+                             f"{s.signal or f'{block}.{port}'} has {width}", s.where,
+                             block=block, port=port))
+            return
+        if width > 3:   # the first three: x, y, yaw
+            indices = (indices or tuple(range(n)))[:3]
+            width = 3
+    seen.add(topic)
+    names = list(decl.elements) if len(decl.elements or ()) == n else None
+    given = s.options.get("fields")
+    if given and isinstance(given, list) and len(given) == width:
+        fields = tuple(str(f) for f in given)
+    elif indices is None:
+        fields = tuple(names) if names else ("value",) if n == 1 else \
+            tuple(f"value[{i}]" for i in range(n))
+    else:
+        fields = tuple(names[i] if names else f"value[{i}]" for i in indices)
+    out.append(RecordEntry(topic, block, port, indices, fields, s))
+
+
+def record_every(spec: DiagramSpec) -> tuple[int, list[Problem]]:
+    """``record.every`` in base steps (1 when not given), or a problem: not a finite whole
+    multiple of the step."""
+    every = spec.record.every
+    h = spec.simulation.step
+    if every is None:
+        return 1, []
+    where = spec.where("record", "every")
+    if not math.isfinite(every):
+        return 1, [Problem(f"record.every must be a finite number of seconds, got {every}", where)]
+    n = every / h
+    if round(n) < 1 or abs(n - round(n)) > 1e-9 * max(1.0, n):
+        return 1, [Problem(f"record.every {every:g} s is not a whole multiple of the step {h:g} s",
+                           where, hint=f"use {max(1, round(n)) * h:g} s")]
+    return int(round(n)), []
+
+
+def _check_allow(spec: DiagramSpec, P) -> None:
+    """``algebraic_loops: {allow: [[a, b]]}`` names blocks of the diagram."""
+    for i, group in enumerate(spec.simulation.loops.allow):
+        for j, name in enumerate(group):
+            if name not in spec.blocks:
+                close = difflib.get_close_matches(name, list(spec.blocks), n=1)
+                where = (spec.where("simulation", "algebraic_loops", "allow", i, j)
+                         or spec.where("simulation", "algebraic_loops", "allow")
+                         or spec.where("simulation"))
+                P.append(Problem(f"algebraic_loops allow names no block {name!r}", where,
+                                 hint=f"did you mean '{close[0]}'?" if close
+                                 else f"blocks: {', '.join(spec.blocks)}"))
 
 
 # -- blocks and parameters ----------------------------------------------------------------
@@ -138,6 +261,10 @@ def _sample_time(spec: DiagramSpec, node: Node, block: Block, raw, P) -> None:
         return
     if period == BASE:
         node.continuous, node.period, node.offset = False, 1, 0
+        return
+    if not (math.isfinite(period) and math.isfinite(offset)):
+        P.append(Problem(f"sample_time must be a finite number of seconds, got {value!r}", where,
+                         block=node.name, hint="0 = continuous, e.g. 0.01 = every 10 ms"))
         return
     if period < 0 or offset < 0:
         P.append(Problem(f"sample_time {value!r} must not be negative", where, block=node.name))

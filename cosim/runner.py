@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .diagram import SignalSpec
+from .elaborate import record_every as elaborate_record_every
 from .model import Model
 from .errors import DiagramError, Problem, RunError
 from .master import RunResult, Simulation
@@ -38,15 +39,11 @@ class RunSummary:
 
 
 def record_every(model: Model) -> int:
-    spec = model.spec
-    every = spec.record.every
-    if every is None:
-        return 1
-    n = every / spec.simulation.step
-    if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
-        raise DiagramError(Problem(f"record.every {every:g} s is not a whole multiple of the "
-                                   f"step {spec.simulation.step:g} s", spec.where("record", "every")))
-    return int(round(n))
+    """``record.every`` in base steps (checked by elaborate)."""
+    every, problems = elaborate_record_every(model.spec)
+    if problems:
+        raise DiagramError(problems)
+    return every
 
 
 def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,

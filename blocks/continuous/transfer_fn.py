@@ -1,7 +1,10 @@
 """Continuous-time SISO transfer function in s."""
 from __future__ import annotations
 
+import math
+
 from cosim.block import CONTINUOUS, Param, Port
+from cosim.errors import ParameterError
 
 from .linear import is_biproper, normalise_tf, realise
 from .state_space import StateSpace
@@ -30,6 +33,14 @@ class TransferFn(StateSpace):
         self._n = len(self._den) - 1
         self._m = self._p = 1
         self._feedthrough = is_biproper(self._num, self._den)
+        # degenerate coefficients (e.g. 1e-300 leading 1e300): the normalised system
+        # must be finite, or the run would integrate inf / NaN from t = 0
+        a0 = self._den[0]
+        scaled = [c / a0 for c in self._num + self._den]
+        if not all(math.isfinite(c) for c in scaled):
+            raise ParameterError("gives a degenerate system: coefficients divided by the "
+                                 "leading den coefficient are not finite", "den",
+                                 hint="rescale num and den")
 
     def initialize(self, ctx) -> None:
         self._set_system(*realise(self._num, self._den))

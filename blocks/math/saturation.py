@@ -18,8 +18,10 @@ class Saturation(Block):
     inputs = (Port("u", size=INHERIT, doc="signal to limit"),)
     outputs = (Port("y", size=INHERIT, doc="the limited signal", like="u"),)
     params = (
-        Param("lower", kind="any", default=-1.0, doc="lower limit: a number or a list"),
-        Param("upper", kind="any", default=1.0, doc="upper limit: a number or a list"),
+        Param("lower", kind="any", default=-1.0, finite=False,
+              doc="lower limit: a number or a list (-.inf: none)"),
+        Param("upper", kind="any", default=1.0, finite=False,
+              doc="upper limit: a number or a list (.inf: none)"),
     )
     sample_time = CONTINUOUS
 

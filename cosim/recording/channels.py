@@ -12,9 +12,9 @@ import platform
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
-from ..diagram import SignalSpec
+from ..elaborate import record_plan
+from ..errors import DiagramError
 from ..model import Model
-from ..errors import DiagramError, Problem
 
 KINDS = ("signal", "pose2d", "transform2d")
 
@@ -26,6 +26,7 @@ class Channel:
     ``buffers``: the port lists to read (their values are concatenated); ``fields``: one name
     per value, or None for ``value`` (a number, or an array for vectors); ``units``: one per
     value, or one string for all (None: unknown); ``kind``: signal | pose2d | transform2d.
+    ``select``: indices into the concatenated buffer values to record (None: all).
     ``columns``: positions of the values in a captured row, set by :func:`plan_capture`.
     """
 
@@ -38,6 +39,7 @@ class Channel:
     child_frame_id: str = "base_link"
     description: str = ""
     metadata: Mapping[str, str] = field(default_factory=dict)
+    select: Sequence[int] | None = None
     columns: tuple[int, ...] = ()
 
 
@@ -59,6 +61,11 @@ def plan_capture(channels: Sequence[Channel]) -> tuple[list[Channel], list[list]
                 position[id(buf)] = 1 + sum(len(b) for b in buffers)
                 buffers.append(buf)
             columns.extend(range(position[id(buf)], position[id(buf)] + len(buf)))
+        if ch.select is not None:
+            if any(not 0 <= i < len(columns) for i in ch.select):
+                raise ValueError(f"channel {ch.topic!r}: selection {list(ch.select)} out of "
+                                 f"range for {len(columns)} values")
+            columns = [columns[i] for i in ch.select]
         width = len(columns)
         if width == 0:
             raise ValueError(f"channel {ch.topic!r} records no values")
@@ -77,61 +84,31 @@ def plan_capture(channels: Sequence[Channel]) -> tuple[list[Channel], list[list]
         if len(units) != width:
             raise ValueError(f"channel {ch.topic!r}: {len(units)} units for {width} values")
         planned.append(dataclasses.replace(
-            ch, buffers=(), fields=fields, units=list(units), columns=tuple(columns),
+            ch, buffers=(), fields=fields, units=list(units), columns=tuple(columns), select=None,
             metadata={str(k): str(v) for k, v in ch.metadata.items()}))
     return planned, buffers
 
 
 def channels_from_record(model: Model, out_buffers: dict) -> list[Channel]:
-    """The ``record:`` spec as channels on the output buffers; DiagramError for unknown ports."""
-    P: list[Problem] = []
-    out: list[Channel] = []
-    seen_topics: set[str] = set()
-    for s in model.spec.record.signals:
-        if s.signal is None:
-            for name, node in model.nodes.items():
-                for port in node.outputs:
-                    _add(out, seen_topics, model, out_buffers, name, port, SignalSpec(None), P)
-            continue
-        ep = s.signal
-        node = model.nodes.get(ep.block)
-        if node is None or ep.port not in node.outputs:
-            have = ", ".join(node.outputs) if node else ", ".join(model.nodes)
-            P.append(Problem(f"cannot record {ep}: no such output", s.where, block=ep.block,
-                             port=ep.port, hint=f"outputs: {have}"))
-            continue
-        _add(out, seen_topics, model, out_buffers, ep.block, ep.port, s, P)
-    if P:
-        raise DiagramError(P)
+    """The ``record:`` spec as channels on the output buffers (checked by
+    :func:`cosim.elaborate.record_plan`, which ``validate`` runs too); DiagramError if wrong."""
+    entries, problems = record_plan(model.spec, model.nodes)
+    if problems:
+        raise DiagramError(problems)
+    out = []
+    for e in entries:
+        node = model.nodes[e.block]
+        unit = node.outputs[e.port].unit or ""
+        o = e.signal.options
+        out.append(Channel(e.topic, [out_buffers[(e.block, e.port)]], list(e.fields),
+                           [unit] * len(e.fields), e.signal.kind,
+                           frame_id=str(o.get("parent", o.get("frame", "map"))),
+                           child_frame_id=str(o.get("child", "base_link")),
+                           description=f"{e.block}.{e.port}" + (
+                               f"[{','.join(map(str, e.indices))}]" if e.indices is not None else ""),
+                           metadata={"block": e.block, "port": e.port},
+                           select=e.indices))
     return out
-
-
-def _add(out, seen, model, bufs, block, port, s: SignalSpec, P) -> None:
-    node = model.nodes[block]
-    buf = bufs[(block, port)]
-    decl = node.outputs[port]
-    kind = s.kind
-    topic = s.topic or f"/{block}/{port}" + ("" if kind == "signal" else f"/{kind}")
-    if topic in seen:
-        if s.signal is None:
-            return
-        P.append(Problem(f"topic {topic!r} recorded twice", s.where,
-                         hint="give one of them its own topic:"))
-        return
-    seen.add(topic)
-    n = len(buf)
-    if kind in ("pose2d", "transform2d") and n < 3:
-        P.append(Problem(f"'as: {kind}' needs a signal of at least 3 elements [x, y, yaw], "
-                         f"{block}.{port} has {n}", s.where, block=block, port=port))
-        return
-    names = list(s.options.get("fields") or decl.elements)
-    if len(names) != n:
-        names = ["value"] if n == 1 else [f"value[{i}]" for i in range(n)]
-    o = s.options
-    out.append(Channel(topic, [buf], names, [decl.unit or ""] * n, kind,
-                       frame_id=str(o.get("parent", o.get("frame", "map"))),
-                       child_frame_id=str(o.get("child", "base_link")),
-                       description=f"{block}.{port}", metadata={"block": block, "port": port}))
 
 
 def run_metadata(model: Model, solver_extra: dict | None = None) -> dict[str, str]:

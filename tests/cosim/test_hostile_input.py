@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from cosim.cli import main
+from test_validate_like_run import VALIDATE_CASES
 
 BASE = """name: h
 simulation: {step: 0.01, stop_time: 0.1}
@@ -50,6 +51,7 @@ CASES = {
                  r"port 'u2': port size 1000000000 is out of range", 6),
     "self reference in a list": (BASE.replace("k: 2.0", "k: $n") + "parameters: {n: [$n]}\n",
                                  r"reference cycle: \$n -> \$n", 5),
+    **VALIDATE_CASES,
 }
 
 

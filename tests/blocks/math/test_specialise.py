@@ -91,8 +91,8 @@ def test_sine_matches_reference(n):
 
 @pytest.mark.parametrize("n", SIZES)
 def test_step_ramp_constant_match_reference(n):
-    for time in (1.0, 0.0, -INF):
-        b = harness(Step, {"time": time, "before": vec(n), "after": [INF] + [2.0] * (n - 1)})
+    for time in (1.0, 0.0, -1e300):   # parameters are finite (Param refuses inf and NaN)
+        b = harness(Step, {"time": time, "before": vec(n), "after": [1e300] + [2.0] * (n - 1)})
         assert_matches_reference(b, TIMES, sets=0)
     for start in (0.0, -0.0, 0.5):
         b = harness(Ramp, {"slope": vec(n), "start_time": start, "initial": 1.0 if n % 2 else 0.0})

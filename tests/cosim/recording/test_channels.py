@@ -83,9 +83,8 @@ def test_channels_from_a_record_spec():
     assert (by_topic["/c/y/pose2d"].kind, by_topic["/c/y/pose2d"].frame_id) == ("pose2d", "world")
     tf = by_topic["/tf"]
     assert (tf.kind, tf.frame_id, tf.child_frame_id) == ("transform2d", "odom", "robot")
-    model = _model(RECORDED.replace("    - c.y\n", "    - g.nope\n", 1))
     with pytest.raises(DiagramError, match=r"cannot record g\.nope: no such output"):
-        channels_from_record(model, Simulation(model).schedule.out_buffers)
+        _model(RECORDED.replace("    - c.y\n", "    - g.nope\n", 1))   # validate reports it
 
 
 def test_record_all_skips_topics_recorded_already():
