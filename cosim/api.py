@@ -59,4 +59,5 @@ def run(diagram: Diagram, trace: str | os.PathLike | None = None, *,
     """
     model = check(diagram, overrides)
     return run_diagram(model, None if trace is None else os.fspath(trace),
-                       progress=progress, handle_signals=handle_signals)
+                       progress=progress, handle_signals=handle_signals,
+                       overrides=list(overrides))

@@ -127,10 +127,15 @@ def _register_plugins(sub) -> None:
 def _load_model(path: str, overrides: list[str], stop_time: float | None = None):
     from .diagram import load
     from .elaborate import elaborate
+    return elaborate(load(path, _sets(overrides, stop_time)))
+
+
+def _sets(overrides: list[str], stop_time: float | None) -> list[str]:
+    """The ``--set`` overrides, ``--stop-time`` last."""
     sets = list(overrides)
     if stop_time is not None:
         sets.append(f"simulation.stop_time={stop_time!r}")
-    return elaborate(load(path, sets))
+    return sets
 
 
 def cmd_run(args) -> int:
@@ -141,7 +146,9 @@ def cmd_run(args) -> int:
     if out is not None:
         _refuse_overwriting_inputs(out, model)
     show = not args.quiet and sys.stderr.isatty()
-    summary = run_diagram(model, out, progress=show, handle_signals=True)
+    summary = run_diagram(model, out, progress=show, handle_signals=True,
+                          argv=["cosim", *getattr(args, "argv", [])],
+                          overrides=_sets(args.set, args.stop_time))
     if not args.quiet:
         for w in summary.result.warnings:
             print(f"cosim: warning: {w}", file=sys.stderr)
@@ -257,6 +264,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(argv)   # the command line, for the trace's metadata
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT

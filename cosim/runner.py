@@ -6,13 +6,15 @@ case the error is also written to the trace's /log channel before the file is cl
 """
 from __future__ import annotations
 
+import json
+import os
 import signal
 import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
 
-from .diagram import SignalSpec
+from .diagram import SignalSpec, load_merged
 from .elaborate import record_every as elaborate_record_every
 from .model import Model
 from .errors import DiagramError, Problem, RunError
@@ -47,26 +49,58 @@ def record_every(model: Model) -> int:
 
 
 def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
-                handle_signals: bool = False, process: bool = True) -> RunSummary:
+                handle_signals: bool = False, process: bool = True,
+                argv: list[str] | None = None, overrides: list[str] | None = None) -> RunSummary:
+    """Run ``model``, recording to ``trace_path`` (None: no trace).
+
+    ``argv``: the command line (the CLI passes it; the trace's metadata keeps it);
+    ``overrides``: the ``--set`` overrides the model was loaded with (kept in the metadata,
+    and applied to the resolved diagram attached to the trace). An existing ``trace_path``
+    is replaced only by a complete run: the run writes ``NAME.partial.mcap`` beside it,
+    renamed over ``NAME`` at the end; a failed or stopped run's trace is kept as
+    ``NAME.failed.mcap`` / ``NAME.stopped.mcap`` and the old trace is left untouched.
+    """
     every = record_every(model)
     sim = Simulation(model, record_every=every)
     rec = None
     n_channels = 0
+    target = writing = trace_path
     if trace_path and model.spec.record.enabled:
         if not model.spec.record.signals:
             model.spec.record.signals.append(SignalSpec(None))
         channels = channels_from_record(model, sim.schedule.out_buffers)
-        rec = open_trace(trace_path, model, channels, process=process)
+        if Path(trace_path).exists():
+            writing = sibling(trace_path, "partial")
+        rec = open_trace(writing, model, channels, process=process, argv=argv,
+                         overrides=overrides)
         n_channels = len(channels)
         sim.add_recorder(rec)
     bar = _progress_bar(model, progress)
-    restore = _install_stop_handlers(sim) if handle_signals else None
+    stop = {"signal": None}
+    restore = _install_stop_handlers(sim, stop) if handle_signals else None
+    result = None
+    failure: RunError | None = None
+    ending: dict[str, str] = {}
     try:
         result = sim.run(progress=bar.update if bar else None)
+        if rec is not None and not result.completed and stop["signal"]:
+            rec.log(int(round(result.t_end / model.spec.simulation.step)) * rec.step_ns,
+                    "warning", "master", f"stopped by {stop['signal']} at t={result.t_end:g} s")
+        ending = {"reason": "completed" if result.completed else
+                  f"stopped by signal {stop['signal']}" if stop["signal"] else result.reason,
+                  "time_reached": repr(result.t_end), "steps": str(result.steps)}
     except RunError as exc:
+        failure = exc
+        ending = {"reason": f"failed: {exc}", "time_reached": repr(exc.time or 0.0)}
         if rec is not None:
             t_ns = int(round((exc.time or 0.0) * 1e9))
             rec.log(t_ns, "error", exc.block or "master", str(exc))
+        raise
+    except KeyboardInterrupt:
+        ending = {"reason": "stopped by signal SIGINT (twice)"}
+        raise
+    except BaseException as exc:
+        ending = {"reason": f"failed: {type(exc).__name__}: {exc}"}
         raise
     finally:
         if restore:
@@ -74,25 +108,97 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
         if bar is not None:
             bar.close()
         if rec is not None:
-            rec.finish()
+            n_channels = _finish_trace(rec, model, ending, result, n_channels)
+            if writing != target:
+                trace_path = _settle(writing, target, ending.get("reason", "failed"), failure)
     return RunSummary(model, result, trace_path if rec else None, n_channels)
 
 
+def sibling(path: str, what: str) -> str:
+    """``traces/a.mcap`` -> ``traces/a.<what>.mcap`` (same folder: the rename stays atomic)."""
+    p = Path(path)
+    stem = p.name[:-len(".mcap")] if p.name.endswith(".mcap") else p.name
+    return str(p.with_name(f"{stem}.{what}.mcap"))
+
+
+def _finish_trace(rec: Recorder, model: Model, ending: dict, result, n_channels: int) -> int:
+    """The ``stop`` and ``timing`` metadata, then the summary; the channels really written."""
+    try:
+        rec.add_metadata("stop", ending or {"reason": "failed"})
+        rec.add_metadata("timing", _timings(model, result))
+    except Exception:
+        pass   # a lost writer: reported by finish() below
+    stats = rec.finish()
+    return len(stats.get("topics") or {}) or n_channels
+
+
+def _timings(model: Model, result) -> dict[str, str]:
+    """Wall-clock figures (never in messages): the run's, and each block's ``timings()``."""
+    out = {}
+    if result is not None:
+        out["wall_time_s"] = f"{result.wall_time:.6f}"
+    for name, node in model.nodes.items():
+        fn = getattr(node.block, "timings", None)
+        if callable(fn):
+            try:
+                for k, v in fn().items():
+                    out[f"{name}.{k}"] = f"{float(v):.6f}"
+            except Exception:
+                pass
+    return out
+
+
+def _settle(writing: str, target: str, reason: str, failure: RunError | None) -> str:
+    """Put the new trace in place: over ``target`` if the run completed, else beside it."""
+    if reason == "completed":
+        os.replace(writing, target)
+        return target
+    kept = sibling(target, "stopped" if reason.startswith("stopped") else "failed")
+    os.replace(writing, kept)
+    note = f"; the previous {target} is kept, this run's trace is {kept}"
+    if failure is not None and failure.args:
+        failure.args = (str(failure.args[0]) + note,) + failure.args[1:]
+    else:
+        print(f"cosim: the run did not complete{note}", file=sys.stderr)
+    return kept
+
+
 def open_trace(path: str, model: Model, channels: list[Channel], *,
-               process: bool = True) -> Recorder:
+               process: bool = True, argv: list[str] | None = None,
+               overrides: list[str] | None = None) -> Recorder:
     """A Recorder writing ``channels`` to the MCAP file ``path``, with the run's metadata
-    and the diagram files attached."""
+    (command line, overrides), the diagram files and the resolved diagram attached."""
     spec = model.spec
     attachments = [(Path(f).name, "application/yaml", text.encode("utf-8"))
                    for f, text in spec.texts.items()]
+    resolved = _resolved_yaml(spec.file, overrides)
+    if resolved is not None:
+        stem = Path(spec.file).stem
+        attachments.append((f"{stem}.resolved.yaml", "application/yaml", resolved.encode("utf-8")))
+    meta = run_metadata(model)
+    meta["argv"] = json.dumps(list(argv)) if argv is not None else "(Python API)"
+    meta["overrides"] = json.dumps(list(overrides or []))
     try:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         return Recorder(path, channels, int(round(spec.simulation.step * 1e9)),
-                        metadata={"run": run_metadata(model)}, attachments=attachments,
+                        metadata={"run": meta}, attachments=attachments,
                         chunk_size=spec.record.chunk_size, process=process)
     except OSError as exc:
         raise DiagramError(Problem(f"cannot write the trace {path}: {exc.strerror or exc}",
                                    hint="check the -o path")) from None
+
+
+def _resolved_yaml(file: str, overrides: list[str] | None) -> str | None:
+    """The diagram with ``extends`` merged and the overrides applied, as YAML (None when the
+    diagram was not read from a file)."""
+    if not Path(file).is_file():
+        return None
+    import yaml
+    try:
+        return yaml.safe_dump(load_merged(file, list(overrides or [])), sort_keys=False,
+                              allow_unicode=True)
+    except Exception:   # already checked by load(); never fail a run over the attachment
+        return None
 
 
 def _progress_bar(model: Model, enabled: bool):
@@ -103,13 +209,14 @@ def _progress_bar(model: Model, enabled: bool):
                 desc=model.spec.name, leave=False, dynamic_ncols=True)
 
 
-def _install_stop_handlers(sim: Simulation):
+def _install_stop_handlers(sim: Simulation, stop: dict):
     if threading.current_thread() is not threading.main_thread():
         return None
     hits = {"n": 0}
 
     def handler(signum, frame):
         hits["n"] += 1
+        stop["signal"] = signal.Signals(signum).name
         if hits["n"] > 1:
             raise KeyboardInterrupt
         sim.request_stop()

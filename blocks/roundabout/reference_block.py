@@ -1,6 +1,8 @@
 """Roundabout reference: plan a rule-abiding path through a roundabout, then follow it at V."""
 from __future__ import annotations
 
+import dataclasses
+
 from cosim.block import CONTINUOUS, Param
 from cosim.errors import ParameterError
 
@@ -10,6 +12,8 @@ from blocks.trajectory.trajectory import Trajectory
 from . import scene
 from .mission import PAPER_OBSTACLE, build_mission
 from .planner import PLANNERS, PlanOptions
+
+TIMING_KEYS = ("map_time_s", "search_time_s", "smooth_time_s", "plan_time_s")
 
 
 class RoundaboutReference(Trajectory):
@@ -120,13 +124,21 @@ class RoundaboutReference(Trajectory):
                 ctx.log("info", f"the run stops at {ctx.stop_time:g} s, before the reference "
                                 f"reaches the goal at {self.duration:.2f} s")
         if self.publish and ctx.publish is not None:
-            rm, res = self.road_map, self.plan
+            rm = self.road_map
+            # no wall-clock timings in messages (they go to the trace's timing metadata)
+            res = dataclasses.replace(self.plan, stats={
+                k: v for k, v in self.plan.stats.items() if k not in TIMING_KEYS})
             ctx.publish("/map", "foxglove.Grid", scene.map_grid(rm))
             ctx.publish("/map/obstacles", "foxglove.SceneUpdate", scene.obstacles_scene(rm))
             ctx.publish("/map/directions", "foxglove.SceneUpdate", scene.directions_scene(rm))
             ctx.publish("/plan/path", "foxglove.SceneUpdate", scene.path_scene(res))
             ctx.publish("/plan/beams", "foxglove.SceneUpdate", scene.beams_scene(res))
             ctx.publish("/plan/poses", "foxglove.PosesInFrame", scene.plan_poses(res))
+
+    def timings(self) -> dict[str, float]:
+        """Wall-clock seconds of planning (map, search, smoothing, total): the run writes them
+        into the trace's ``timing`` metadata, never into messages."""
+        return {k: float(v) for k, v in self.plan.stats.items() if k in TIMING_KEYS}
 
     def summary(self) -> str:
         st = self.plan.stats
@@ -135,6 +147,5 @@ class RoundaboutReference(Trajectory):
                 f"{st['min_clearance_m']:.3f} m (stated {st['clearance_m']:g} m), "
                 f"{st['violations']} rule violations, winding "
                 f"{st.get('winding_rad', float('nan')) * 57.29577951308232:.1f} deg, planned "
-                f"in {st['plan_time_s']:.3f} s (map {st['map_time_s']:.3f} s) on a "
-                f"{st['cell_size_m']:g} m grid; "
+                f"on a {st['cell_size_m']:g} m grid; "
                 f"reference {self.duration:.2f} s at {self.speed:g} m/s")

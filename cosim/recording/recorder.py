@@ -2,8 +2,12 @@
 
 The master calls ``rec.capture(k)`` at every recorded step ``k``. ``capture`` is a small
 generated function that appends ``k`` and the current buffer values to one flat list
-(~0.5 us); every ``batch_rows`` rows the list goes to the trace writer
-(:class:`~.writer.TraceWriter`). By default it runs in a writer process (``process=True``,
+(~0.5 us); when the list holds ``limit`` rows it goes to the trace writer
+(:class:`~.writer.TraceWriter`). ``limit`` is the smallest of ``batch_rows``, the rows of
+about one chunk, and the rows captured in FLUSH_SECONDS of wall time at the rate measured
+over the last batch: rows reach the writer at least every ~0.2 s or every chunk, so a kill -9
+of the main process loses at most that much (the writer then finishes the file). The wall
+clock is read once per batch, never per step. By default it runs in a writer process (``process=True``,
 :mod:`.writer_process`), so the simulation core is not slowed; ``process=False`` does the same
 work inline (identical bytes). Messages and schemas: :mod:`.encoding`.
 
@@ -16,6 +20,7 @@ on disk can be read back with ``cosim trace recover``.
 from __future__ import annotations
 
 import os
+import time
 from typing import Any, Mapping, Sequence
 
 import orjson
@@ -27,6 +32,8 @@ from .writer import TraceWriter
 from .writer_process import WriterProcess
 
 SPARSE_FLUSH = 1000        # pending sparse messages that force a batch
+FLUSH_SECONDS = 0.2        # rows reach the writer at least this often (at the measured rate)
+FIRST_ROWS = 64            # the first batch, before a rate is measured
 
 
 class Recorder:
@@ -62,7 +69,12 @@ class Recorder:
         self._flat: list = []
         self._sparse: list[tuple] = []
         self._sparse_schemas: dict[str, tuple[str, bool]] = {}   # topic: (schema, has timestamp)
-        self._limit = max(1, int(batch_rows)) * self._width
+        self._batch_rows = max(1, int(batch_rows))
+        # rows of about one chunk (JSON: ~24 bytes a value, ~70 a message header)
+        row_bytes = sum(70 + 24 * len(ch.columns) for ch in planned) or 1
+        self._chunk_rows = max(1, int(chunk_size) // row_bytes)
+        self._limit = [min(FIRST_ROWS, self._batch_rows, self._chunk_rows) * self._width]
+        self._last_flush = time.perf_counter()
         self._done = False
         self._stats: dict = {}
         stream = open(self.path, "wb")   # errors (no such directory, permission) surface here
@@ -83,7 +95,7 @@ class Recorder:
         src = (f"def capture(k, _app=_flat.append, _ext=_flat.extend, _len=len, _flat=_flat,"
                f" _lim=_lim, _flush=_flush{args}):\n"
                f"    _app(k)\n{body}"
-               f"    if _len(_flat) >= _lim:\n        _flush()\n")
+               f"    if _len(_flat) >= _lim[0]:\n        _flush()\n")
         namespace = {"_flat": self._flat, "_bufs": self._buffers, "_lim": self._limit,
                      "_flush": self._flush_rows}
         exec(src, namespace)
@@ -99,10 +111,17 @@ class Recorder:
         if not self._flat and not self._sparse:
             return
         sparse, self._sparse = self._sparse, []
+        rows = len(self._flat) // self._width
         try:
             self._writer.write_batch(self._flat, sparse)
         finally:
             self._flat.clear()
+            now = time.perf_counter()
+            if rows:   # next batch: the rows of FLUSH_SECONDS at this batch's rate
+                rate = rows / max(now - self._last_flush, 1e-6)
+                self._limit[0] = self._width * max(1, min(
+                    self._batch_rows, self._chunk_rows, int(rate * FLUSH_SECONDS)))
+            self._last_flush = now
 
     # -- public API
     def flush(self) -> None:
@@ -152,6 +171,14 @@ class Recorder:
     def log(self, t_ns: int, level: int | str, name: str, text: str) -> None:
         """A foxglove.Log message on ``/log``."""
         self.publish("/log", "foxglove.Log", fg.LOG, fg.log(t_ns, level, text, name), t_ns)
+
+    def add_metadata(self, name: str, data: Mapping[str, Any]) -> None:
+        """Write a metadata record ``name`` now, after the rows captured so far (e.g. how
+        the run ended). Nothing after finish()."""
+        if self._done:
+            return
+        self._flush_rows()
+        self._writer.add_metadata(str(name), {str(k): str(v) for k, v in data.items()})
 
     def finish(self) -> dict:
         """Flush, write the summary and close. Idempotent; returns counts

@@ -70,6 +70,10 @@ class TraceWriter:
             self._sparse(*item)
         self._rows(rows[start:])
 
+    def add_metadata(self, name: str, data: dict) -> None:
+        """A metadata record now (e.g. how the run ended, written at its end)."""
+        self.writer.add_metadata(name, data)
+
     def _rows(self, rows: np.ndarray) -> None:
         if not len(rows) or not self.encoders:
             return

@@ -65,6 +65,11 @@ class WriterProcess:
         if not self.failed:
             self._send(("batch", flat, sparse))
 
+    def add_metadata(self, name: str, data: dict) -> None:
+        """A metadata record after the rows sent so far."""
+        if not self.failed:
+            self._send(("metadata", name, data))
+
     def error(self) -> RunError:
         """The error to raise for a lost writer (its last ``error:`` line on stderr)."""
         self.failed = True
@@ -212,7 +217,10 @@ def writer_main(stdin=None, stdout=None) -> None:
         stream = open(config["path"], "wb") if config["fd"] is None else os.fdopen(config["fd"], "wb")
         core = TraceWriter(stream, config)
         while (item := next_frame()) is not None:
-            core.write_batch(item[1], item[2])
+            if item[0] == "metadata":
+                core.add_metadata(item[1], item[2])
+            else:
+                core.write_batch(item[1], item[2])
     except BaseException as exc:   # report, then keep what was written
         status = 1
         print(f"error: {exc}", file=sys.stderr)

@@ -52,7 +52,7 @@ def test_run_writes_a_valid_trace(tmp_path, capsys):
     run = meta["run"]
     assert run["diagram"] == "demo-servo" and run["solver"] == "bs3" and run["seed"] == "1"
     assert "numpy" in run and "wmr_cosim" in run
-    assert atts == ["demo.yaml"]
+    assert atts == ["demo.yaml", "demo.resolved.yaml"]
     schemas = {}
     for topic, data, log_time, pub_time, sc in msgs[:400]:
         assert log_time == pub_time
@@ -107,6 +107,10 @@ def test_stop_signal_finishes_a_readable_trace(tmp_path, sig):
     summary, msgs, meta, _ = _read(out)  # complete file: summary, CRCs valid
     assert summary is not None and len(msgs) > 1000
     assert meta["run"]["diagram"] == "long-run"
+    assert meta["stop"]["reason"] == f"stopped by signal {sig.name}"
+    assert 0 < float(meta["stop"]["time_reached"]) < 1000
+    logs = [m[1]["message"] for m in msgs if m[0] == "/log"]
+    assert any(f"stopped by {sig.name} at t=" in m for m in logs), logs
 
 
 def test_killed_run_is_recoverable(tmp_path, capsys):

@@ -113,7 +113,10 @@ def test_publishes_map_plan_and_beams_once_at_start(published):
         "/map": "foxglove.Grid", "/map/obstacles": "foxglove.SceneUpdate",
         "/map/directions": "foxglove.SceneUpdate", "/plan/path": "foxglove.SceneUpdate",
         "/plan/beams": "foxglove.SceneUpdate", "/plan/poses": "foxglove.PosesInFrame"}
-    assert any("LS plan" in m and "planned in" in m for _, m in logged)
+    assert any("LS plan" in m and "grid" in m for _, m in logged)
+    assert not any("planned in" in m for _, m in logged)   # no wall-clock times in messages
+    assert set(block.timings()) == {"map_time_s", "search_time_s", "smooth_time_s", "plan_time_s"}
+    assert "plan_time_s" not in str(got["/plan/path"][1])
     assert any("before the reference reaches the goal" in m for _, m in logged)
     beams = got["/plan/beams"][1]["entities"][0]["lines"][0]
     assert beams["type"] == fg.LINE_LIST and len(beams["points"]) == 2 * len(block.plan.beams)

@@ -145,3 +145,24 @@ def test_memory_stays_flat_on_long_runs(tmp_path, process):
     grown = max(samples[1:]) - samples[0]   # from 12k rows to 10x as many
     assert grown < 16 * 2**20, f"memory grew by {grown / 2**20:.1f} MB"
     assert os.path.getsize(path) > 4 * 2**20   # the data went to disk
+
+
+def test_rows_reach_the_writer_within_the_flush_time(tmp_path, monkeypatch):
+    """The batch shrinks to the rows of FLUSH_SECONDS at the measured rate (the wall clock is
+    read once per batch): a slow run hands its rows over every ~0.2 s, not every 2000 rows."""
+    import time as _time
+    from cosim.recording import recorder as recorder_module
+    buf = [0.0]
+    sent = []
+    rec = Recorder(tmp_path / "t.mcap", [Channel("/s", [buf])], 1_000_000, process=False)
+    write = rec._writer.write_batch
+    monkeypatch.setattr(rec._writer, "write_batch",
+                        lambda flat, sparse: (sent.append(len(flat) // 2), write(flat, sparse)))
+    for k in range(300):        # 1000 rows/s: batches of ~200 rows (0.2 s)
+        buf[0] = float(k)
+        rec.capture(k)
+        _time.sleep(0.001)
+    rec.finish()
+    assert sent[0] == recorder_module.FIRST_ROWS
+    assert all(n <= 1.6 * recorder_module.FLUSH_SECONDS * 1000 for n in sent), sent
+    assert sum(sent) == 300

@@ -90,7 +90,8 @@ def test_a_killed_main_process_leaves_a_readable_trace(tmp_path, mode):
             pass
     d = info(path)
     if mode == "process":
-        assert d["summary"] and d["messages"] == 3000   # every batch sent before the kill
+        # every batch sent before the kill: at most the open batch (< batch_rows) is lost
+        assert d["summary"] and 3000 - 100 < d["messages"] <= 3000
     else:
         assert not d["summary"] and 0 < d["messages"] <= 3000
     counts = recover(path, tmp_path / "recovered.mcap")
