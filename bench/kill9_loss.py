@@ -84,7 +84,7 @@ def main() -> None:
     wall = time.perf_counter() - t0
     from cosim.recording.reader import read_metadata
     step_ns = int(round(float(read_metadata(ref)["run"]["step"]) * 1e9))
-    print(f"reference: {args.diagram} {wall:.1f} s wall, exit {p.returncode}")
+    print(f"reference: {args.diagram} {wall:.1f} s wall, exit {p.returncode}", flush=True)
 
     for mode in ("main", "main+writer"):
         lost: dict[str, list[int]] = {}
@@ -106,14 +106,18 @@ def main() -> None:
                     pass
             k = int.from_bytes(progress.read_bytes(), "little", signed=True)
             fixed = str(tmp / f"k{i}.recovered.mcap")
-            subprocess.run([sys.executable, "-m", "cosim.cli", "trace", "recover", out,
-                            "-o", fixed], capture_output=True, check=True)
+            r = subprocess.run([sys.executable, "-m", "cosim.cli", "trace", "recover", out,
+                                "-o", fixed], capture_output=True, text=True)
+            if r.returncode:
+                print(f"  run {i}: killed at step {k}, recover failed: {r.stderr.strip()}")
+                continue
             want = rows_per_channel(ref, k * step_ns)
             got = rows_per_channel(fixed)
             for topic, n in want.items():
                 lost.setdefault(topic, []).append(max(0, n - got.get(topic, 0)))
             os.remove(out)
             os.remove(fixed)
+            print(f"  run {i}: killed at step {k}", flush=True)
         print(f"\nkill -9 of {mode} ({args.runs} runs): rows lost per channel (max / median)")
         for topic in sorted(lost):
             v = lost[topic]

@@ -6,6 +6,7 @@ case the error is also written to the trace's /log channel before the file is cl
 """
 from __future__ import annotations
 
+import errno
 import json
 import os
 import signal
@@ -21,6 +22,7 @@ from .errors import DiagramError, Problem, RunError
 from .master import RunResult, Simulation
 from .recording.channels import Channel, channels_from_record, run_metadata
 from .recording.recorder import Recorder
+from .recording.writer_process import disk_full_message
 
 
 @dataclass
@@ -82,7 +84,12 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     failure: RunError | None = None
     ending: dict[str, str] = {}
     try:
-        result = sim.run(progress=bar.update if bar else None)
+        try:
+            result = sim.run(progress=bar.update if bar else None)
+        except OSError as exc:   # the inline writer (process=False) on a full disk
+            if exc.errno != errno.ENOSPC or rec is None:
+                raise
+            raise RunError(disk_full_message(writing)) from None
         if rec is not None and not result.completed and stop["signal"]:
             rec.log(int(round(result.t_end / model.spec.simulation.step)) * rec.step_ns,
                     "warning", "master", f"stopped by {stop['signal']} at t={result.t_end:g} s")
@@ -128,7 +135,12 @@ def _finish_trace(rec: Recorder, model: Model, ending: dict, result, n_channels:
         rec.add_metadata("timing", _timings(model, result))
     except Exception:
         pass   # a lost writer: reported by finish() below
-    stats = rec.finish()
+    try:
+        stats = rec.finish()
+    except OSError as exc:   # the inline writer on a full disk
+        if exc.errno != errno.ENOSPC:
+            raise
+        raise RunError(disk_full_message(rec.path)) from None
     return len(stats.get("topics") or {}) or n_channels
 
 

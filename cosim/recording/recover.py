@@ -5,13 +5,17 @@ complete and whose CRC verifies is kept. Errors are :class:`cosim.errors.TraceEr
 """
 from __future__ import annotations
 
+import errno
 import os
+import shutil
 
 from mcap.records import Attachment, Channel, Chunk, Header, Message, Metadata, Schema
 
 from ..errors import TraceError
 from .mcap_stream import McapStreamWriter
 from .records import RecordScan, chunk_records, open_trace_file, parse_record
+
+SPACE_MARGIN = 64 * 1024   # bytes free beyond the input's size that recover asks for
 
 
 def recover(path: str | os.PathLike, out_path: str | os.PathLike) -> dict:
@@ -25,23 +29,48 @@ def recover(path: str | os.PathLike, out_path: str | os.PathLike) -> dict:
         raise TraceError(f"{path}: recover needs a different output file")
     counts = {"chunks": 0, "bad_chunks": 0, "messages": 0, "dropped_messages": 0, "schemas": 0,
               "channels": 0, "metadata": 0, "attachments": 0}
+    _check_space(path, out_path)
     with open_trace_file(path) as f:
         scan = RecordScan(f)
         writer = McapStreamWriter(out_path)
         try:
             _recover_records(scan, writer, counts)
-        except BaseException:
+            if counts["messages"] == 0:
+                raise TraceError(f"{path}: nothing to recover (no complete chunk with messages "
+                                 f"in the first {scan.stopped_at} bytes)")
             writer.finish()
-            os.remove(out_path)
+        except BaseException as exc:
+            try:
+                writer.finish()
+            except BaseException:
+                pass
+            try:
+                os.remove(out_path)   # never leave an empty or half-written file
+            except OSError:
+                pass
+            if isinstance(exc, OSError) and exc.errno == errno.ENOSPC:
+                raise TraceError(f"no space left in {_folder(out_path)} for {out_path}; nothing "
+                                 f"was written: free space or give -o in another folder") from None
             raise
-        if counts["messages"] == 0:
-            writer.finish()
-            os.remove(out_path)
-            raise TraceError(f"{path}: nothing to recover (no complete chunk with messages in "
-                             f"the first {scan.stopped_at} bytes)")
-        writer.finish()
         counts.update(size=scan.size, read_bytes=scan.stopped_at, data_section_complete=scan.data_end)
     return counts
+
+
+def _folder(path: str) -> str:
+    return os.path.dirname(os.path.abspath(path))
+
+
+def _check_space(path: str, out_path: str) -> None:
+    """Refuse before writing when the output folder cannot hold about the input's size."""
+    try:
+        need = os.path.getsize(path)
+        free = shutil.disk_usage(_folder(out_path)).free
+    except OSError:
+        return   # no such file / folder: reported when opened
+    if free < need + SPACE_MARGIN:
+        raise TraceError(f"not enough space in {_folder(out_path)} for {out_path}: the "
+                         f"recovered trace needs about {need / 1e6:.2f} MB, {free / 1e6:.2f} MB "
+                         f"free; free space or give -o in another folder")
 
 
 def _recover_records(scan: RecordScan, writer: McapStreamWriter, counts: dict) -> None:

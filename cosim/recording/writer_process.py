@@ -83,6 +83,8 @@ class WriterProcess:
             detail = (errors or lines or [""])[-1]
         except (OSError, ValueError):
             pass
+        if "No space left on device" in detail or "[Errno 28]" in detail:
+            return RunError(disk_full_message(self.path))
         why = f" ({detail.removeprefix('error: ')})" if detail else ""
         return RunError(f"the trace writer process for {self.path} stopped (exit code {code}){why}; "
                         f"complete chunks can be read back with `cosim trace recover {self.path}`")
@@ -124,6 +126,17 @@ class WriterProcess:
             self._stderr.close()
 
 
+def disk_full_message(path: str) -> str:
+    """What a full disk leaves: the file as far as it was written, and how to read it."""
+    try:
+        size = f"{os.path.getsize(path) / 1e6:.2f} MB"
+    except OSError:
+        size = "size unknown"
+    return (f"the disk is full: {path} keeps the chunks written before ({size}, no summary); "
+            f"free space, or read them back into a folder with space: `cosim trace recover "
+            f"{path} -o <folder>/{os.path.basename(path).removesuffix('.mcap')}.recovered.mcap`")
+
+
 def _enlarge_pipe(pipe) -> None:
     """Let the pipe to the writer hold a few batches (Linux: up to /proc/sys/fs/pipe-max-size)."""
     try:
@@ -160,6 +173,8 @@ class ForkedWriter:
                         os.closerange(low, fd)
                         low = fd + 1
                 os.closerange(low, _max_fd())
+                # errors go to the descriptor the parent reads (not a replaced sys.stderr)
+                sys.stderr = open(2, "w", closefd=False)
                 writer_main(os.fdopen(in_r, "rb"), os.fdopen(out_w, "wb"))
             finally:
                 os._exit(70)
