@@ -61,7 +61,7 @@ def rows_per_channel(trace: str, until_ns: int | None = None) -> Counter:
 def start(diagram: str, out: str, progress_file: str, extra: list[str]) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-c", WRAPPER, progress_file, "run", diagram,
                              "-o", out, "-q", *extra],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def main() -> None:
@@ -74,6 +74,7 @@ def main() -> None:
     extra = ["--stop-time", args.stop_time] if args.stop_time else []
     rng = random.Random(args.seed)
     tmp = Path(tempfile.mkdtemp(prefix="kill9_"))
+    print(f"traces in {tmp}", flush=True)
     progress = tmp / "progress"
     progress.write_bytes(b"\0" * 8)
 

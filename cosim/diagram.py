@@ -157,7 +157,7 @@ def step_count(spec: "DiagramSpec") -> tuple[int, Problem | None]:
     where = spec.where("simulation", "stop_time") or spec.where("simulation")
     h, stop = sim.step, sim.stop_time
     n = stop / h
-    k = round(n)
+    k = round(n) if n <= MAX_STEPS else MAX_STEPS + 1   # n may be inf (a subnormal step)
     if k > MAX_STEPS:
         return 0, Problem(f"stop_time {stop:g} s is {n:.3g} steps of {h:g} s; at most "
                           f"{MAX_STEPS:.0e} steps", where,

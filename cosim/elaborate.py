@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from .block import BASE, CONTINUOUS, Block
 
-from .diagram import MAX_PORT_SIZE, ConnectionSpec, DiagramSpec, SignalSpec, step_count
+from .diagram import MAX_PORT_SIZE, MAX_STEPS, ConnectionSpec, DiagramSpec, SignalSpec, step_count
 from .errors import DiagramError, ParameterError, Problem
 from .graph import Loop, describe_loop, find_loops, loop_allowed
 from .instance import coerce_params, instantiate
@@ -166,6 +166,9 @@ def record_every(spec: DiagramSpec) -> tuple[int, list[Problem]]:
     if not math.isfinite(every):
         return 1, [Problem(f"record.every must be a finite number of seconds, got {every}", where)]
     n = every / h
+    if not n <= MAX_STEPS:
+        return 1, [Problem(f"record.every {every:g} s is more than {MAX_STEPS:.0e} steps of "
+                           f"{h:g} s", where)]
     if round(n) < 1 or abs(n - round(n)) > 1e-9 * max(1.0, n):
         return 1, [Problem(f"record.every {every:g} s is not a whole multiple of the step {h:g} s",
                            where, hint=f"use {max(1, round(n)) * h:g} s")]
@@ -270,13 +273,17 @@ def _sample_time(spec: DiagramSpec, node: Node, block: Block, raw, P) -> None:
         P.append(Problem(f"sample_time {value!r} must not be negative", where, block=node.name))
         return
     n = period / h
+    if not n <= MAX_STEPS:
+        P.append(Problem(f"sample_time {period:g} s is more than {MAX_STEPS:.0e} steps of "
+                         f"{h:g} s", where, block=node.name))
+        return
     if round(n) < 1 or abs(n - round(n)) > 1e-9 * max(1.0, n):
         P.append(Problem(f"sample_time {period:g} s is not a whole multiple of the step {h:g} s",
                          where, block=node.name,
                          hint=f"use {max(1, round(n)) * h:g} s or change simulation.step"))
         return
     m = offset / h
-    if abs(m - round(m)) > 1e-9 * max(1.0, m) or round(m) >= round(n):
+    if not m < n or abs(m - round(m)) > 1e-9 * max(1.0, m) or round(m) >= round(n):
         P.append(Problem(f"sample_time offset {offset:g} s must be a whole multiple of the step "
                          f"and less than the period", where, block=node.name))
         return

@@ -81,7 +81,7 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     stop = {"signal": None}
     restore = _install_stop_handlers(sim, stop) if handle_signals else None
     result = None
-    failure: RunError | None = None
+    failure: BaseException | None = None
     ending: dict[str, str] = {}
     try:
         try:
@@ -107,6 +107,7 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
         ending = {"reason": "stopped by signal SIGINT (twice)"}
         raise
     except BaseException as exc:
+        failure = exc
         ending = {"reason": f"failed: {type(exc).__name__}: {exc}"}
         raise
     finally:
@@ -160,7 +161,7 @@ def _timings(model: Model, result) -> dict[str, str]:
     return out
 
 
-def _settle(writing: str, target: str, reason: str, failure: RunError | None) -> str:
+def _settle(writing: str, target: str, reason: str, failure: BaseException | None) -> str:
     """Put the new trace in place: over ``target`` if the run completed, else beside it."""
     if reason == "completed":
         os.replace(writing, target)
@@ -168,8 +169,10 @@ def _settle(writing: str, target: str, reason: str, failure: RunError | None) ->
     kept = sibling(target, "stopped" if reason.startswith("stopped") else "failed")
     os.replace(writing, kept)
     note = f"; the previous {target} is kept, this run's trace is {kept}"
-    if failure is not None and failure.args:
+    if isinstance(failure, RunError) and failure.args:   # said in the error's one line
         failure.args = (str(failure.args[0]) + note,) + failure.args[1:]
+    elif isinstance(failure, DiagramError) and failure.problems:
+        failure.problems[-1].message += note
     else:
         print(f"cosim: the run did not complete{note}", file=sys.stderr)
     return kept

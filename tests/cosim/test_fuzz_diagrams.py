@@ -2,7 +2,8 @@
 
 Each example takes a shipped diagram (extends merged in), mutates it (a value replaced by an
 extreme, a key deleted, a block's type changed, the text truncated or a unicode character
-inserted) and runs ``cosim validate`` in process. Exit code 0 or 2 only; exit 2 always names
+inserted, the ``record:`` section replaced by a random one, random ``--set`` overrides added)
+and runs ``cosim validate`` in process. Exit code 0 or 2 only; exit 2 always names
 the file; every example ends within a bound. Then diagrams that validate are run for a few
 steps: exit 0, 1 or 2. ``COSIM_FUZZ_EXAMPLES`` sets the number of examples (CI: 150).
 """
@@ -71,8 +72,10 @@ def mutated(draw):
     name = draw(st.sampled_from(SEEDS))
     data = copy.deepcopy(SEED_DATA[name])
     paths = [p for p in _paths(data) if p]
-    kind = draw(st.sampled_from(["value", "value", "delete", "type", "truncate", "unicode"]))
+    kind = draw(st.sampled_from(["value", "value", "delete", "type", "truncate", "unicode",
+                                 "record", "set"]))
     path = draw(st.sampled_from(paths))
+    sets: list[str] = []
     if kind == "value":
         _set(data, path, draw(st.sampled_from(EXTREMES) | st.floats() | st.integers() | st.text(max_size=8)))
     elif kind == "delete":
@@ -81,13 +84,45 @@ def mutated(draw):
         blocks = list(data.get("blocks", {}))
         b = draw(st.sampled_from(blocks))
         data["blocks"][b]["type"] = draw(st.sampled_from(TYPES))
+    elif kind == "record":
+        data["record"] = draw(_record(data))
+    elif kind == "set":
+        keys = [".".join(map(str, p)) for p in paths] + ["simulation.step", "nope.x", "a..b",
+                                                         "record.every", "parameters.q"]
+        value = st.sampled_from([repr(v) if isinstance(v, float) else str(v) for v in EXTREMES]
+                                + ["[1, 2]", "{a: 1}", "$x", "'", "[", ".inf", ".nan"])
+        sets = [f"{draw(st.sampled_from(keys))}={draw(value | st.text(max_size=6))}"
+                for _ in range(draw(st.integers(1, 3)))]
+        if draw(st.booleans()):
+            sets.append(draw(st.text(max_size=10)))   # not KEY=VALUE at all
     text = yaml.safe_dump(data, allow_unicode=True, sort_keys=False)
     if kind == "truncate":
         text = text[:draw(st.integers(0, len(text)))]
     elif kind == "unicode":
         i = draw(st.integers(0, len(text)))
         text = text[:i] + draw(st.characters()) + text[i:]
-    return kind, text
+    return kind, text, sets
+
+
+def _record(data):
+    """A random record: section over the diagram's blocks (real and made-up ports, element
+    selections in and out of range, kinds, topics, every)."""
+    blocks = list(data.get("blocks", {})) + ["nope"]
+    ports = ["y", "pose", "u", "x", "out", "value"]
+    sel = st.sampled_from(["", "[0]", "[2]", "[0:2]", "[1:]", "[5]", "[0,2]", "[999999]",
+                           "[-1]", "[a]", "[]", "[2:1]"])
+    endpoint = st.builds(lambda b, p, s: f"{b}.{p}{s}", st.sampled_from(blocks),
+                         st.sampled_from(ports), sel)
+    signal = endpoint | st.fixed_dictionaries(
+        {"signal": endpoint},
+        optional={"as": st.sampled_from(["signal", "pose2d", "transform2d", "bogus", 3]),
+                  "topic": st.sampled_from(["/a", "/a", "", "x", None, "/ü"]),
+                  "fields": st.sampled_from([["a"], ["a", "a"], ["timestamp"], "x", []])})
+    return st.fixed_dictionaries(
+        {"signals": st.lists(signal, max_size=5) | st.sampled_from(["all", 3, None])},
+        optional={"every": st.sampled_from(EXTREMES + [0.01, 0.015, 0.001, 1e-9]),
+                  "enabled": st.sampled_from([True, False, "yes"]),
+                  "chunk_size": st.sampled_from([1, 0, -5, 1 << 20, 1e300, "big"])})
 
 
 def _cli(*argv) -> tuple[int, str]:
@@ -104,20 +139,21 @@ def _cli(*argv) -> tuple[int, str]:
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(case=mutated())
 def test_mutated_diagrams_never_give_an_internal_error(tmp_path, case):
-    kind, text = case
+    kind, text, sets = case
     d = tmp_path / "fuzz.yaml"
     d.write_text(text, encoding="utf-8", errors="surrogatepass")
+    set_args = [a for s in sets for a in ("--set", s)]
     t0 = time.perf_counter()
-    code, err = _cli("validate", str(d))
+    code, err = _cli("validate", str(d), *set_args)
     assert code in (0, 2), err
     assert "internal error" not in err and "Traceback" not in err, err
     if code == 2:
         first = err.splitlines()[0]
-        assert first.startswith((str(d), "cosim: error")), err
+        assert first.startswith((str(d), "cosim: error", "--set ")), err   # located: file or --set
         COUNTS["validate exit 2"] += 1
     else:
         COUNTS["validate exit 0"] += 1
-        code, err = _cli("run", str(d), "--set", "simulation.stop_time=0.01",
+        code, err = _cli("run", str(d), *set_args, "--set", "simulation.stop_time=0.01",
                          "-o", str(tmp_path / "fuzz.mcap"), "--quiet")
         assert code in (0, 1, 2), err
         assert "internal error" not in err and "Traceback" not in err, err

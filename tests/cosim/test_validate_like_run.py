@@ -50,6 +50,10 @@ VALIDATE_CASES = {
                                      r"degenerate system", 6),
     "inf sample_time": (BASE.replace("k: 2.0}", "k: 2.0}, sample_time: .inf"),
                         r"sample_time must be a finite number", 5),
+    "subnormal step (fuzz finding)": (BASE.replace("step: 0.01", "step: 5.0e-324") + rec("g.y", every=0.01),
+                                      r"record\.every 0\.01 s is more than 1e\+09 steps", 8),
+    "huge sample_time offset": (BASE.replace("k: 2.0}", "k: 2.0}, sample_time: [0.1, 1e300]"),
+                                r"offset 1e\+300 s must be a whole multiple", 5),
     "allow names an unknown block": (
         BASE.replace("stop_time: 0.1}", "stop_time: 0.1, algebraic_loops: {allow: [[gg, c]]}}"),
         r"allow names no block 'gg' \(hint: did you mean 'g'\?\)", 2),
