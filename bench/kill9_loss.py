@@ -89,11 +89,15 @@ def main() -> None:
 
     for mode in ("main", "main+writer"):
         lost: dict[str, list[int]] = {}
-        for i in range(args.runs):
+        i = 0
+        while i < args.runs:
             out = str(tmp / f"k{i}.mcap")
             progress.write_bytes(b"\0" * 8)
             p = start(args.diagram, out, str(progress), extra)
-            time.sleep(rng.uniform(0.15 * wall, 0.9 * wall))
+            time.sleep(rng.uniform(0.1 * wall, 0.8 * wall))
+            if p.poll() is not None:   # finished before the kill: not a sample, again
+                os.remove(out)
+                continue
             children = psutil.Process(p.pid).children()
             p.send_signal(signal.SIGKILL)
             if mode == "main+writer":
@@ -111,6 +115,7 @@ def main() -> None:
                                 "-o", fixed], capture_output=True, text=True)
             if r.returncode:
                 print(f"  run {i}: killed at step {k}, recover failed: {r.stderr.strip()}")
+                i += 1
                 continue
             want = rows_per_channel(ref, k * step_ns)
             got = rows_per_channel(fixed)
@@ -119,6 +124,7 @@ def main() -> None:
             os.remove(out)
             os.remove(fixed)
             print(f"  run {i}: killed at step {k}", flush=True)
+            i += 1
         print(f"\nkill -9 of {mode} ({args.runs} runs): rows lost per channel (max / median)")
         for topic in sorted(lost):
             v = lost[topic]

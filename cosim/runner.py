@@ -116,9 +116,15 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
         if bar is not None:
             bar.close()
         if rec is not None:
-            n_channels = _finish_trace(rec, model, ending, result, n_channels)
-            if writing != target:
-                trace_path = _settle(writing, target, ending.get("reason", "failed"), failure)
+            try:
+                n_channels = _finish_trace(rec, model, ending, result, n_channels)
+            except BaseException as exc:   # the writer failed while finishing
+                failure, ending = exc, {"reason": f"failed: {exc}"}
+                raise
+            finally:
+                if writing != target:
+                    trace_path = _settle(writing, target, ending.get("reason", "failed"),
+                                         failure)
     return RunSummary(model, result, trace_path if rec else None, n_channels)
 
 
