@@ -64,6 +64,18 @@ def start(diagram: str, out: str, progress_file: str, extra: list[str]) -> subpr
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
+def captured(progress: Path) -> int:
+    return int.from_bytes(progress.read_bytes(), "little", signed=True)
+
+
+def wait_first_capture(p: subprocess.Popen, progress: Path, timeout: float = 300.0) -> float:
+    """Wall time until the run captured its first steps (start-up: imports, planner)."""
+    t0 = time.perf_counter()
+    while captured(progress) < 1 and p.poll() is None and time.perf_counter() - t0 < timeout:
+        time.sleep(0.01)
+    return time.perf_counter() - t0
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--diagram", default="diagrams/paper/rac_afc_kf_harmonic.yaml")
@@ -81,8 +93,9 @@ def main() -> None:
     ref = str(tmp / "ref.mcap")
     t0 = time.perf_counter()
     p = start(args.diagram, ref, str(progress), extra)
+    startup = wait_first_capture(p, progress)
     p.wait()
-    wall = time.perf_counter() - t0
+    wall = time.perf_counter() - t0 - startup   # the stepping part, where kills land
     from cosim.recording.reader import read_metadata
     step_ns = int(round(float(read_metadata(ref)["run"]["step"]) * 1e9))
     print(f"reference: {args.diagram} {wall:.1f} s wall, exit {p.returncode}", flush=True)
@@ -94,7 +107,8 @@ def main() -> None:
             out = str(tmp / f"k{i}.mcap")
             progress.write_bytes(b"\0" * 8)
             p = start(args.diagram, out, str(progress), extra)
-            time.sleep(rng.uniform(0.1 * wall, 0.8 * wall))
+            wait_first_capture(p, progress)
+            time.sleep(rng.uniform(0.02 * wall, 0.9 * wall))
             if p.poll() is not None:   # finished before the kill: not a sample, again
                 os.remove(out)
                 continue
@@ -109,7 +123,7 @@ def main() -> None:
                     c.wait(timeout=60)
                 except psutil.NoSuchProcess:
                     pass
-            k = int.from_bytes(progress.read_bytes(), "little", signed=True)
+            k = captured(progress)
             fixed = str(tmp / f"k{i}.recovered.mcap")
             r = subprocess.run([sys.executable, "-m", "cosim.cli", "trace", "recover", out,
                                 "-o", fixed], capture_output=True, text=True)

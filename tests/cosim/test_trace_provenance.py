@@ -92,3 +92,28 @@ def test_two_identical_runs_of_the_main_job_give_identical_message_data(tmp_path
     meta = read_metadata(tmp_path / "0.mcap")
     assert any(k.endswith("plan_time_s") for k in meta["timing"]), meta["timing"]
     assert not any(b"time_s" in m[3] for m in traces[0][0])
+
+
+def test_stopped_run_keeps_the_old_trace_and_its_own_as_stopped(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+    from test_cli import LONG
+    diagram = tmp_path / "long.yaml"
+    diagram.write_text(LONG)
+    out = tmp_path / "long.mcap"
+    out.write_bytes(b"old trace")
+    partial = tmp_path / "long.partial.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", str(diagram), "-o",
+                             str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while (not partial.exists() or partial.stat().st_size < 200_000) and time.time() < deadline:
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 1, stderr
+    stopped = tmp_path / "long.stopped.mcap"
+    assert f"the previous {out} is kept, this run's trace is {stopped}" in stderr
+    assert out.read_bytes() == b"old trace" and not partial.exists()
+    assert read_metadata(stopped)["stop"]["reason"] == "stopped by signal SIGTERM"
