@@ -71,4 +71,4 @@ def run(diagram: Diagram, trace: str | os.PathLike | None = None, *,
     model = check(diagram, overrides)
     return run_diagram(model, None if trace is None else os.fspath(trace),
                        progress=progress, handle_signals=handle_signals,
-                       process=writer == "process")
+                       process=writer == "process", overrides=list(overrides))

@@ -247,12 +247,17 @@ def _load_model(path: str, overrides: list[str], stop_time: float | None = None,
                 no_modules: bool = False):
     from .diagram import load
     from .elaborate import elaborate
+    spec = load(path, _sets(overrides, stop_time))
+    spec.allow_modules = not no_modules
+    return elaborate(spec)
+
+
+def _sets(overrides: list[str], stop_time: float | None) -> list[str]:
+    """The ``--set`` overrides, ``--stop-time`` last."""
     sets = list(overrides)
     if stop_time is not None:
         sets.append(f"simulation.stop_time={stop_time!r}")
-    spec = load(path, sets)
-    spec.allow_modules = not no_modules
-    return elaborate(spec)
+    return sets
 
 
 def cmd_run(args) -> int:
@@ -265,7 +270,9 @@ def cmd_run(args) -> int:
     if out is not None:
         _refuse_overwriting_inputs(out, model)
     show = not args.quiet and sys.stderr.isatty()
-    summary = run_diagram(model, out, progress=show, handle_signals=True)
+    summary = run_diagram(model, out, progress=show, handle_signals=True,
+                          argv=["cosim", *getattr(args, "argv", [])],
+                          overrides=_sets(args.set, args.stop_time))
     if not args.quiet:
         for w in summary.result.warnings:
             print(f"cosim: warning: {w}", file=sys.stderr)
@@ -432,6 +439,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser(_plugins_needed(argv))
     args = parser.parse_args(argv)
+    args.argv = list(argv)   # the command line, for the trace's metadata
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT

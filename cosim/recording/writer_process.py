@@ -65,6 +65,11 @@ class WriterProcess:
         if not self.failed:
             self._send(("batch", flat, sparse))
 
+    def add_metadata(self, name: str, data: dict) -> None:
+        """A metadata record after the rows sent so far."""
+        if not self.failed:
+            self._send(("metadata", name, data))
+
     def error(self) -> RunError:
         """The error to raise for a lost writer (its last ``error:`` line on stderr)."""
         self.failed = True
@@ -78,6 +83,8 @@ class WriterProcess:
             detail = (errors or lines or [""])[-1]
         except (OSError, ValueError):
             pass
+        if "No space left on device" in detail or "[Errno 28]" in detail:
+            return RunError(disk_full_message(self.path))
         why = f" ({detail.removeprefix('error: ')})" if detail else ""
         return RunError(f"the trace writer process for {self.path} stopped (exit code {code}){why}; "
                         f"complete chunks can be read back with `cosim trace recover {self.path}`")
@@ -119,6 +126,17 @@ class WriterProcess:
             self._stderr.close()
 
 
+def disk_full_message(path: str) -> str:
+    """What a full disk leaves: the file as far as it was written, and how to read it."""
+    try:
+        size = f"{os.path.getsize(path) / 1e6:.2f} MB"
+    except OSError:
+        size = "size unknown"
+    return (f"the disk is full: {path} keeps the chunks written before ({size}, no summary); "
+            f"free space, or read them back into a folder with space: `cosim trace recover "
+            f"{path} -o <folder>/{os.path.basename(path).removesuffix('.mcap')}.recovered.mcap`")
+
+
 def _enlarge_pipe(pipe) -> None:
     """Let the pipe to the writer hold a few batches (Linux: up to /proc/sys/fs/pipe-max-size)."""
     try:
@@ -155,6 +173,8 @@ class ForkedWriter:
                         os.closerange(low, fd)
                         low = fd + 1
                 os.closerange(low, _max_fd())
+                # errors go to the descriptor the parent reads (not a replaced sys.stderr)
+                sys.stderr = open(2, "w", closefd=False)
                 writer_main(os.fdopen(in_r, "rb"), os.fdopen(out_w, "wb"))
             finally:
                 os._exit(70)
@@ -212,7 +232,10 @@ def writer_main(stdin=None, stdout=None) -> None:
         stream = open(config["path"], "wb") if config["fd"] is None else os.fdopen(config["fd"], "wb")
         core = TraceWriter(stream, config)
         while (item := next_frame()) is not None:
-            core.write_batch(item[1], item[2])
+            if item[0] == "metadata":
+                core.add_metadata(item[1], item[2])
+            else:
+                core.write_batch(item[1], item[2])
     except BaseException as exc:   # report, then keep what was written
         status = 1
         print(f"error: {exc}", file=sys.stderr)
