@@ -6,6 +6,8 @@ case the error is also written to the trace's /log channel before the file is cl
 """
 from __future__ import annotations
 
+import dataclasses
+
 import errno
 import json
 import os
@@ -180,7 +182,8 @@ def _settle(writing: str, target: str, reason: str, failure: BaseException | Non
     if isinstance(failure, RunError) and failure.args:   # said in the error's one line
         failure.args = (str(failure.args[0]) + note,) + failure.args[1:]
     elif isinstance(failure, DiagramError) and failure.problems:
-        failure.problems[-1].message += note
+        last = failure.problems[-1]   # Problem is frozen: replace it with the note added
+        failure.problems[-1] = dataclasses.replace(last, message=last.message + note)
     else:
         print(f"cosim: the run did not complete{note}", file=sys.stderr)
     return kept

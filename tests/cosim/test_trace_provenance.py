@@ -112,7 +112,7 @@ def test_stopped_run_keeps_the_old_trace_and_its_own_as_stopped(tmp_path):
         time.sleep(0.1)
     proc.send_signal(signal.SIGTERM)
     _, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 1, stderr
+    assert proc.returncode == 128 + signal.SIGTERM, stderr   # 143: stopped by SIGTERM
     stopped = tmp_path / "long.stopped.mcap"
     assert f"the previous {out} is kept, this run's trace is {stopped}" in stderr
     assert out.read_bytes() == b"old trace" and not partial.exists()
