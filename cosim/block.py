@@ -41,6 +41,10 @@ REQUIRED = object()
 class Port:
     """A port: name, size (int, parameter name, or INHERIT), unit (None = any), doc.
 
+    ``unit``: one unit for every element (a str; "" = dimensionless), None (any unit: gains,
+    muxes), or a tuple of one unit (or None) per element, e.g. ``("m", "m", "rad")`` for a
+    pose; elaboration checks the tuple's length against the resolved size.
+
     ``feedthrough`` (inputs only): the block's outputs at time t depend on this input at t.
     ``optional`` (inputs only): may stay unconnected; then it holds ``default``.
     ``elements``: names of the vector elements (used for recording and plots).
@@ -61,6 +65,29 @@ class Port:
     elements: tuple[str, ...] = ()
     like: str | None = None
     depends: tuple[str, ...] | None = None
+
+    def __post_init__(self):
+        u = self.unit
+        if isinstance(u, list):
+            object.__setattr__(self, "unit", u := tuple(u))
+        if not (u is None or isinstance(u, str) or
+                (isinstance(u, tuple) and all(e is None or isinstance(e, str) for e in u))):
+            raise TypeError(f"port {self.name!r}: unit must be a str, None or a tuple of "
+                            f"one unit per element, got {u!r}")
+
+    def units(self, size: int) -> list[str | None]:
+        """One unit per element (None: any) of this port at ``size`` elements; a per-element
+        tuple of another length (refused by elaboration) counts as any."""
+        if isinstance(self.unit, tuple):
+            return list(self.unit) if len(self.unit) == size else [None] * size
+        return [self.unit] * size
+
+
+def unit_text(unit: str | tuple | None) -> str:
+    """A port unit for people: ``any`` (None), ``-`` (dimensionless), ``m`` or ``m, m, rad``."""
+    if isinstance(unit, tuple):
+        return ", ".join(unit_text(u) for u in unit)
+    return "any" if unit is None else (unit or "-")
 
 
 PARAM_KINDS = ("float", "int", "bool", "str", "choice", "vector", "matrix", "any")

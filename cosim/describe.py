@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import inspect
 
-from .block import BASE, CONTINUOUS, INHERIT, REQUIRED, Block, Port
+from .block import BASE, CONTINUOUS, INHERIT, REQUIRED, Block, Port, unit_text
 from .errors import DiagramError, Problem
 from .registry import Registry, default_registry
 
@@ -33,8 +33,7 @@ def _size(s) -> str:
     return "*" if s == INHERIT else str(s)
 
 
-def _unit(u) -> str:
-    return "any" if u is None else (u or "-")
+_unit = unit_text  # any | - | m | m, m, rad (one per element)
 
 
 def port_line(p: Port, is_input: bool) -> str:

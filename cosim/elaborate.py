@@ -225,6 +225,7 @@ def _resolve_sizes(spec, nodes, conns, P) -> None:
                                  block=name, hint=exc.hint))
                 node.out_sizes = {p: 1 for p in node.outputs}
             _limit_sizes(spec, node, P)
+            _check_unit_lengths(spec, node, P)
             pending.discard(name)
             progress = True
             partial = False
@@ -237,6 +238,18 @@ def _resolve_sizes(spec, nodes, conns, P) -> None:
                          nodes[name].where, block=name,
                          hint="give one block in the loop an explicit size"))
         nodes[name].unresolved = True
+
+
+def _check_unit_lengths(spec, node, P) -> None:
+    """A per-element unit tuple has one unit per element of the resolved size."""
+    for ports, sizes in ((node.inputs, node.in_sizes), (node.outputs, node.out_sizes)):
+        for pname, port in ports.items():
+            n = sizes.get(pname)
+            if isinstance(port.unit, tuple) and isinstance(n, int) and len(port.unit) != n:
+                P.append(Problem(f"port {pname!r} declares {len(port.unit)} units "
+                                 f"{port.unit} for {n} element(s)", spec.blocks[node.name].where,
+                                 block=node.name, port=pname,
+                                 hint="give one unit per element, or one unit for all"))
 
 
 def _limit_sizes(spec, node, P) -> None:
@@ -333,11 +346,20 @@ def _make_wires(spec, nodes, conns, P, blocked: set) -> list[Wire]:
                              f"expects {len(didx)}", c.where, block=c.dst.block, port=c.dst.port,
                              hint="select elements, e.g. src.y[0:2], or use mux/demux"))
             continue
-        su = src.outputs[c.src.port].unit
-        du = dst.inputs[c.dst.port].unit
-        if su is not None and du is not None and _unit(su) != _unit(du):
-            P.append(Problem(f"unit mismatch: {c.src} is in {su or 'dimensionless'!s}, "
-                             f"{c.dst} expects {du or 'dimensionless'}", c.where,
+        su_all = src.outputs[c.src.port].units(ssize)
+        du_all = dst.inputs[c.dst.port].units(dsize)
+        ubad = [(i, j, su_all[i], du_all[j]) for i, j in zip(sidx, didx)
+                 if su_all[i] is not None and du_all[j] is not None
+                 and _unit(su_all[i]) != _unit(du_all[j])]
+        if ubad:
+            i, j, su, du = ubad[0]
+            # name the element on a side whose units differ per element
+            sname = "" if len(set(su_all)) == 1 else \
+                f" element {_element(src.outputs[c.src.port], i)}"
+            dname = "" if len(set(du_all)) == 1 else \
+                f" element {_element(dst.inputs[c.dst.port], j)}"
+            P.append(Problem(f"unit mismatch: {c.src}{sname} is in {su or 'dimensionless'!s}, "
+                             f"{c.dst}{dname} expects {du or 'dimensionless'}", c.where,
                              block=c.dst.block, port=c.dst.port,
                              hint="convert with a gain block (its ports take any unit)"))
             continue
@@ -362,6 +384,11 @@ def _make_wires(spec, nodes, conns, P, blocked: set) -> list[Wire]:
                                  port=pname, hint=f"add a connection '- <block>.<port> -> "
                                  f"{name}.{pname}' or a constant block"))
     return wires
+
+
+def _element(port, i: int) -> str:
+    """Element i of a port for messages: ``1 (y)`` when the port names its elements."""
+    return f"{i} ({port.elements[i]})" if i < len(port.elements) else str(i)
 
 
 def _unit(u: str) -> str:

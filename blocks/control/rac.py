@@ -7,7 +7,8 @@ from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
 from blocks.robot.model import RobotModel
-from blocks.robot.params import INERTIA_SOURCE, POSE, ROBOT_PARAMS, WHEELS
+from blocks.robot.params import (
+    ACCEL_UNITS, INERTIA_SOURCE, POSE, POSE_UNITS, ROBOT_PARAMS, VELOCITY_UNITS, WHEELS)
 
 _TWO_PI = 2.0 * math.pi
 
@@ -34,12 +35,16 @@ class Rac(Block):
 
     type_name = "rac"
     inputs = (
-        Port("pose_ref", size=3, doc="reference x [m], y [m], phi [rad]", elements=POSE),
-        Port("vel_ref", size=3, doc="reference velocity [m/s, m/s, rad/s]", elements=POSE),
-        Port("acc_ref", size=3, doc="reference acceleration [m/s^2, m/s^2, rad/s^2]",
+        Port("pose_ref", size=3, unit=POSE_UNITS,
+             doc="reference x [m], y [m], phi [rad]", elements=POSE),
+        Port("vel_ref", size=3, unit=VELOCITY_UNITS,
+             doc="reference velocity [m/s, m/s, rad/s]", elements=POSE),
+        Port("acc_ref", size=3, unit=ACCEL_UNITS,
+             doc="reference acceleration [m/s^2, m/s^2, rad/s^2]",
              elements=POSE),
-        Port("pose", size=3, doc="measured or estimated pose", elements=POSE),
-        Port("velocity", size=3, doc="measured or estimated velocity", elements=POSE),
+        Port("pose", size=3, unit=POSE_UNITS, doc="measured or estimated pose", elements=POSE),
+        Port("velocity", size=3, unit=VELOCITY_UNITS,
+             doc="measured or estimated velocity", elements=POSE),
         Port("inertia", size=2, unit="kg m^2",
              doc="IN diagonal [right, left], used when inertia_source = input", optional=True,
              elements=WHEELS),
@@ -48,7 +53,7 @@ class Rac(Block):
         Port("wheel_accel_cmd", size=2, unit="rad/s^2",
              doc="commanded wheel accelerations [right, left]", elements=WHEELS),
         Port("torque", size=2, unit="N m", doc="torque command [right, left]", elements=WHEELS),
-        Port("error", size=3, doc="pose_ref - pose: e_x [m], e_y [m], e_phi [rad]",
+        Port("error", size=3, unit=POSE_UNITS, doc="pose_ref - pose: e_x [m], e_y [m], e_phi [rad]",
              elements=("e_x", "e_y", "e_phi")),
     )
     params = (

@@ -10,7 +10,8 @@ from filterpy.kalman import KalmanFilter
 from cosim.block import BASE, Block, Param, Port
 from cosim.errors import BlockError, ParameterError
 
-from blocks.robot.params import BODY_VELOCITY, OFFSET, POSE, POSE0
+from blocks.robot.params import (
+    BODY_VELOCITY, BODY_VELOCITY_UNITS, OFFSET, POSE, POSE0, POSE_UNITS, POSE_VARIANCE_UNITS)
 
 _TWO_PI = 2.0 * math.pi
 
@@ -46,16 +47,21 @@ class KalmanPose(Block):
 
     type_name = "kalman_pose"
     inputs = (
-        Port("u", size=2, doc="V [m/s], phi_dot [rad/s] (odometry.body_velocity)",
+        Port("u", size=2, unit=BODY_VELOCITY_UNITS,
+             doc="V [m/s], phi_dot [rad/s] (odometry.body_velocity)",
              feedthrough=False, elements=BODY_VELOCITY),
-        Port("z", size=3, doc="measured x [m], y [m], phi [rad] (pose_measurement.z)",
+        Port("z", size=3, unit=POSE_UNITS,
+             doc="measured x [m], y [m], phi [rad] (pose_measurement.z)",
              feedthrough=False, elements=POSE),
     )
     outputs = (
-        Port("pose", size=3, doc="estimated x [m], y [m], phi [rad]", elements=POSE),
-        Port("variance", size=3, doc="diagonal of P (fading_memory: of the scaled P~) "
+        Port("pose", size=3, unit=POSE_UNITS,
+             doc="estimated x [m], y [m], phi [rad]", elements=POSE),
+        Port("variance", size=3, unit=POSE_VARIANCE_UNITS,
+             doc="diagonal of P (fading_memory: of the scaled P~) "
              "[m^2, m^2, rad^2]", elements=POSE),
-        Port("r_estimate", size=3, doc="diagonal of the R used in the last update (adaptive: "
+        Port("r_estimate", size=3, unit=POSE_VARIANCE_UNITS,
+             doc="diagonal of the R used in the last update (adaptive: "
              "the EWMA estimate) [m^2, m^2, rad^2]", elements=POSE),
     )
     params = (

@@ -7,7 +7,9 @@ import math
 from cosim.block import CONTINUOUS, Block, Param, Port
 
 from .model import RobotModel
-from .params import BODY_VELOCITY, POSE, POSE0, ROBOT_PARAMS, WHEELS
+from .params import (
+    BODY_VELOCITY, BODY_VELOCITY_UNITS, POSE, POSE0, POSE_UNITS, ROBOT_PARAMS, VELOCITY_UNITS,
+    WHEELS)
 
 
 class DiffDrive(Block):
@@ -34,11 +36,14 @@ class DiffDrive(Block):
              elements=WHEELS),
     )
     outputs = (
-        Port("pose", size=3, doc="x [m], y [m], phi [rad] of the mass centre", elements=POSE,
+        Port("pose", size=3, unit=POSE_UNITS,
+             doc="x [m], y [m], phi [rad] of the mass centre", elements=POSE,
              depends=()),
-        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE,
+        Port("velocity", size=3, unit=VELOCITY_UNITS,
+             doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE,
              depends=()),
-        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s] (eq 3, 4)",
+        Port("body_velocity", size=2, unit=BODY_VELOCITY_UNITS,
+             doc="V [m/s], phi_dot [rad/s] (eq 3, 4)",
              elements=BODY_VELOCITY, depends=()),
         Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=WHEELS,
              depends=()),

@@ -6,7 +6,9 @@ import math
 from cosim.block import CONTINUOUS, Block, Port
 from cosim.errors import ParameterError
 
-from .params import BODY_VELOCITY, HALF_AXLE, OFFSET, POSE, POSE0, WHEELS, WHEEL_RADIUS
+from .params import (
+    BODY_VELOCITY, BODY_VELOCITY_UNITS, HALF_AXLE, OFFSET, POSE, POSE0, POSE_UNITS,
+    VELOCITY_UNITS, WHEELS, WHEEL_RADIUS)
 
 
 class DiffDriveKinematic(Block):
@@ -22,9 +24,11 @@ class DiffDriveKinematic(Block):
     inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="wheel speeds [right, left]",
                    elements=WHEELS),)
     outputs = (
-        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=POSE),
-        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE),
-        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]", elements=BODY_VELOCITY),
+        Port("pose", size=3, unit=POSE_UNITS, doc="x [m], y [m], phi [rad]", elements=POSE),
+        Port("velocity", size=3, unit=VELOCITY_UNITS,
+             doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE),
+        Port("body_velocity", size=2, unit=BODY_VELOCITY_UNITS,
+             doc="V [m/s], phi_dot [rad/s]", elements=BODY_VELOCITY),
         Port("wheel_angle", size=2, unit="rad", doc="theta [right, left]", elements=WHEELS),
     )
     params = (

@@ -18,6 +18,17 @@ POSE = ("x", "y", "phi")
 BODY_VELOCITY = ("V", "phi_dot")
 """Element names of the body velocities (forward speed V, yaw rate w = phi_dot)."""
 
+POSE_UNITS = ("m", "m", "rad")
+"""Units of a pose's elements (REP-103: metres, radians), e.g. ``unit=POSE_UNITS``."""
+VELOCITY_UNITS = ("m/s", "m/s", "rad/s")
+"""Units of a pose's time derivative [x_dot, y_dot, phi_dot]."""
+ACCEL_UNITS = ("m/s^2", "m/s^2", "rad/s^2")
+"""Units of a pose's second derivative [x_ddot, y_ddot, phi_ddot]."""
+BODY_VELOCITY_UNITS = ("m/s", "rad/s")
+"""Units of the body velocities [V, phi_dot]."""
+POSE_VARIANCE_UNITS = ("m^2", "m^2", "rad^2")
+"""Units of a pose's variances (the diagonal of a covariance)."""
+
 WHEEL_RADIUS = Param("r", default=SIMULATION["r"], unit="m", doc="wheel radius")
 HALF_AXLE = Param("b", default=SIMULATION["b"], unit="m",
                   doc="half the distance between the wheels")

@@ -6,7 +6,7 @@ from dataclasses import replace
 
 from cosim.block import CONTINUOUS, Block, Port
 
-from .params import BODY_VELOCITY, OFFSET, POSE
+from .params import BODY_VELOCITY, BODY_VELOCITY_UNITS, OFFSET, POSE, POSE_UNITS, VELOCITY_UNITS
 
 
 class WorldVelocity(Block):
@@ -18,10 +18,13 @@ class WorldVelocity(Block):
     """
 
     type_name = "world_velocity"
-    inputs = (Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s]",
+    inputs = (Port("body_velocity", size=2, unit=BODY_VELOCITY_UNITS,
+                   doc="V [m/s], phi_dot [rad/s]",
                    elements=BODY_VELOCITY),
-              Port("pose", size=3, doc="x, y, phi (only phi is used)", elements=POSE))
-    outputs = (Port("velocity", size=3, doc="x_dot, y_dot, phi_dot", elements=POSE),)
+              Port("pose", size=3, unit=POSE_UNITS,
+                   doc="x, y, phi (only phi is used)", elements=POSE))
+    outputs = (Port("velocity", size=3, unit=VELOCITY_UNITS,
+                    doc="x_dot, y_dot, phi_dot", elements=POSE),)
     params = (replace(OFFSET, low=0.0),)
     sample_time = CONTINUOUS
 

@@ -6,7 +6,7 @@ import math
 from cosim.block import BASE, Block, Param, Port
 
 from .noise import Noise, noise_params
-from blocks.robot.params import POSE
+from blocks.robot.params import POSE, POSE_UNITS
 
 
 class CameraPose(Block):
@@ -18,8 +18,10 @@ class CameraPose(Block):
     """
 
     type_name = "camera_pose"
-    inputs = (Port("pose", size=3, doc="true pose x [m], y [m], phi [rad]", elements=POSE),)
-    outputs = (Port("pose_measured", size=3, doc="measured x [m], y [m], phi [rad]",
+    inputs = (Port("pose", size=3, unit=POSE_UNITS,
+                   doc="true pose x [m], y [m], phi [rad]", elements=POSE),)
+    outputs = (Port("pose_measured", size=3, unit=POSE_UNITS,
+                    doc="measured x [m], y [m], phi [rad]",
                     elements=POSE),)
     params = noise_params(3, "", std=[0.02, 0.02, 0.01], what="x [m], y [m], phi [rad]") + (
         Param("wrap_heading", kind="bool", default=False,

@@ -4,7 +4,7 @@ from __future__ import annotations
 from cosim.block import BASE, Block, Port
 
 from .noise import Noise, noise_params
-from blocks.robot.params import POSE
+from blocks.robot.params import POSE, POSE_UNITS
 
 
 class LaserRangeFinder(Block):
@@ -16,7 +16,7 @@ class LaserRangeFinder(Block):
     """
 
     type_name = "laser_range_finder"
-    inputs = (Port("pose", size=3, doc="true pose x [m], y [m], phi [rad]",
+    inputs = (Port("pose", size=3, unit=POSE_UNITS, doc="true pose x [m], y [m], phi [rad]",
                    elements=POSE),)
     outputs = (Port("x_measured", size=1, unit="m", doc="measured x coordinate"),)
     params = noise_params(1, "m", std=0.01, what="x")

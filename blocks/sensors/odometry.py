@@ -6,7 +6,9 @@ import math
 from cosim.block import BASE, Block, Port
 from cosim.errors import ParameterError
 
-from blocks.robot.params import BODY_VELOCITY, HALF_AXLE, OFFSET, POSE, POSE0, WHEELS, WHEEL_RADIUS
+from blocks.robot.params import (
+    BODY_VELOCITY, BODY_VELOCITY_UNITS, HALF_AXLE, OFFSET, POSE, POSE0, POSE_UNITS, WHEELS,
+    WHEEL_RADIUS)
 
 
 class Odometry(Block):
@@ -25,8 +27,10 @@ class Odometry(Block):
     inputs = (Port("wheel_speed", size=2, unit="rad/s", doc="measured wheel speeds [right, left]",
                    elements=WHEELS),)
     outputs = (
-        Port("pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=POSE),
-        Port("body_velocity", size=2, doc="V [m/s], phi_dot [rad/s] (the Kalman filter's input u)",
+        Port("pose", size=3, unit=POSE_UNITS,
+             doc="dead-reckoned x [m], y [m], phi [rad]", elements=POSE),
+        Port("body_velocity", size=2, unit=BODY_VELOCITY_UNITS,
+             doc="V [m/s], phi_dot [rad/s] (the Kalman filter's input u)",
              elements=BODY_VELOCITY),
     )
     params = (

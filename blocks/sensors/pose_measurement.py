@@ -5,7 +5,7 @@ import math
 
 from cosim.block import BASE, Block, Param, Port
 from cosim.errors import ParameterError
-from blocks.robot.params import POSE
+from blocks.robot.params import POSE, POSE_UNITS
 
 _TWO_PI = 2.0 * math.pi
 
@@ -24,11 +24,14 @@ class PoseMeasurement(Block):
     type_name = "pose_measurement"
     inputs = (
         Port("lrf_x", size=1, unit="m", doc="x measured by the laser range finder"),
-        Port("odometry_pose", size=3, doc="dead-reckoned x [m], y [m], phi [rad]", elements=POSE),
-        Port("camera_pose", size=3, doc="camera-measured x [m], y [m], phi [rad]", optional=True,
+        Port("odometry_pose", size=3, unit=POSE_UNITS,
+             doc="dead-reckoned x [m], y [m], phi [rad]", elements=POSE),
+        Port("camera_pose", size=3, unit=POSE_UNITS,
+             doc="camera-measured x [m], y [m], phi [rad]", optional=True,
              elements=POSE),
     )
-    outputs = (Port("z", size=3, doc="measurement x [m], y [m], phi [rad] for kalman_pose",
+    outputs = (Port("z", size=3, unit=POSE_UNITS,
+                    doc="measurement x [m], y [m], phi [rad] for kalman_pose",
                     elements=POSE),)
     params = (
         Param("heading_weights", kind="vector", default=[0.5, 0.5],

@@ -8,7 +8,7 @@ from cosim.errors import ParameterError
 
 from .figure4b import WAYPOINTS as FIGURE4B
 from .path import ArcLengthSpline, SpeedProfile
-from blocks.robot.params import POSE
+from blocks.robot.params import ACCEL_UNITS, POSE, POSE_UNITS, VELOCITY_UNITS
 
 
 class Trajectory(Block):
@@ -28,9 +28,11 @@ class Trajectory(Block):
     type_name = "trajectory"
     inputs = ()
     outputs = (
-        Port("pose", size=3, doc="x [m], y [m], phi [rad]", elements=POSE),
-        Port("velocity", size=3, doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE),
-        Port("accel", size=3, doc="x_ddot [m/s^2], y_ddot [m/s^2], phi_ddot [rad/s^2]",
+        Port("pose", size=3, unit=POSE_UNITS, doc="x [m], y [m], phi [rad]", elements=POSE),
+        Port("velocity", size=3, unit=VELOCITY_UNITS,
+             doc="x_dot [m/s], y_dot [m/s], phi_dot [rad/s]", elements=POSE),
+        Port("accel", size=3, unit=ACCEL_UNITS,
+             doc="x_ddot [m/s^2], y_ddot [m/s^2], phi_ddot [rad/s^2]",
              elements=POSE),
     )
     params = (

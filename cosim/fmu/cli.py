@@ -4,14 +4,22 @@
     cosim fmu info fmus/dc_motor/build/dc_motor.fmu
     cosim fmu info diagram.yaml [--block motor]   # the diagram's fmu blocks, unconnected inputs
 
-Exit codes: 0 ok, 1 build failure or validation problems, 2 bad input.
+Exit codes: 0 ok, 1 build failure or validation problems, 2 bad input. Errors and
+validation problems go to stderr as ``cosim: error: ...`` (a located diagram problem keeps
+its ``file:line:`` prefix); the FMU description goes to stdout.
 """
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from ..errors import CosimError, ParameterError
+
+
+def _error(message: str) -> None:
+    """One error line on stderr, ``cosim: error: ...`` (as the main command prints them)."""
+    print(f"cosim: error: {message}", file=sys.stderr)
 
 
 def register(subparsers) -> None:
@@ -48,13 +56,13 @@ def cmd_build(args: argparse.Namespace) -> int:
 
     folder = Path(args.folder)
     if not is_source_folder(folder):
-        print(f"error: {folder} is not an FMU source folder (needs modelDescription.xml and sources/)")
+        _error(f"{folder} is not an FMU source folder (needs modelDescription.xml and sources/)")
         return 2
     try:
         fmus = build(folder, Path(args.out) if args.out else None,
                      f"{args.fmi}.0" if args.fmi else None)
     except BuildError as e:
-        print(f"error: {e}")
+        _error(str(e))
         return 1
     code = 0
     for fmu in fmus:
@@ -62,7 +70,7 @@ def cmd_build(args: argparse.Namespace) -> int:
         print(f"built {fmu}" + ("" if args.no_validate else
                                 f" (fmpy validate: {len(problems) or 'no'} problems)"))
         for prob in problems:
-            print(f"  problem: {prob}")
+            print(f"cosim: {fmu}: problem: {prob}", file=sys.stderr)
             code = 1
     return code
 
@@ -76,7 +84,7 @@ def cmd_info(args: argparse.Namespace) -> int:
     try:
         block.check()
     except (ParameterError, CosimError) as e:
-        print(f"error: {e}" + (f" (hint: {e.hint})" if getattr(e, "hint", None) else ""))
+        _error(f"{e}" + (f" (hint: {e.hint})" if getattr(e, "hint", None) else ""))
         return 2
     print(describe(block))
     return 0
@@ -89,14 +97,17 @@ def _diagram_info(args: argparse.Namespace) -> int:
     try:
         model = check(args.fmu)
     except CosimError as e:
-        print(str(e) if str(e).lstrip().startswith(("error", "/", ".")) or ": error:" in str(e)
-              else f"error: {e}")
+        text = str(e)
+        if ": error:" in text:      # located problems: file:line:col: error: ... (one a line)
+            print(text, file=sys.stderr)
+        else:
+            _error(text[len("error: "):] if text.startswith("error: ") else text)
         return 2
     nodes = {n: node for n, node in model.nodes.items() if isinstance(node.block, FmuBlock)}
     if args.block:
         if args.block not in nodes:
-            print(f"error: {args.fmu}: no fmu block {args.block!r} (fmu blocks: "
-                  f"{', '.join(nodes) or 'none'})")
+            _error(f"{args.fmu}: no fmu block {args.block!r} (fmu blocks: "
+                   f"{', '.join(nodes) or 'none'})")
             return 2
         nodes = {args.block: nodes[args.block]}
     if not nodes:
@@ -176,4 +187,5 @@ def _fmt(values) -> str:
 
 
 def _u(unit):
-    return "any" if unit is None else (unit or "-")
+    from ..block import unit_text
+    return unit_text(unit)    # any | - | m | m, m, rad (per element)

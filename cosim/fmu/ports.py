@@ -66,7 +66,7 @@ class PortMap:
     causality: str
     vtype: str
     groups: list[Group]
-    unit: str | None
+    unit: str | tuple | None
     discrete: bool
     feedthrough: bool = True
     default: float = 0.0
@@ -310,8 +310,8 @@ def _set_notes(spec: FmuSpec, maps: list[PortMap], ins: list[PortMap], elements:
 
 def _port_map(port: str, gs: list[Group]) -> PortMap:
     vs = [v for g in gs for v in g.variables]
-    units = {_unit_of(v) for v in vs}
-    unit = normalize_unit(units.pop()) if len(units) == 1 else None
+    per = [normalize_unit(_unit_of(v)) for v in vs for _ in range(variable_size(v))]
+    unit = per[0] if len(set(per)) == 1 else tuple(per)   # one unit per element if they differ
     discrete = gs[0].vtype not in REAL_TYPES or any(
         v.variability in ("discrete", "fixed", "tunable", "constant") for v in vs)
     return PortMap(port, gs[0].causality, gs[0].vtype, gs, unit, discrete,

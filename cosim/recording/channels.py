@@ -128,7 +128,7 @@ def _add(out, seen, model, bufs, block, port, s: SignalSpec, P) -> None:
     if len(names) != n:
         names = ["value"] if n == 1 else [f"value[{i}]" for i in range(n)]
     o = s.options
-    out.append(Channel(topic, [buf], names, [decl.unit or ""] * n, kind,
+    out.append(Channel(topic, [buf], names, decl.units(n), kind,
                        frame_id=str(o.get("parent", o.get("frame", "map"))),
                        child_frame_id=str(o.get("child", "base_link")),
                        description=f"{block}.{port}", metadata={"block": block, "port": port}))

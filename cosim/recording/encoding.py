@@ -100,20 +100,29 @@ class ChannelEncoder:
 
     @staticmethod
     def _unit_text(unit: str | None) -> str:
+        """A field's unit in its schema description: none for "any" (None), "dimensionless"
+        for "" and ``unit: m`` otherwise (REP-103 SI units on the robot's ports)."""
         if unit is None:
-            return "unit: any"
+            return ""
         return f"unit: {unit}" if unit else "dimensionless"
 
     def _signal_schema(self, description: str) -> dict:
         props: dict = {"timestamp": {**fg.TIME_SCHEMA, "description": "Simulated time"}}
         if self.vector:
-            units = sorted({u or "" for u in self.units})
             props["value"] = {"type": "array", "items": {"type": "number"},
-                              "minItems": self.width, "maxItems": self.width,
-                              "description": "; ".join(self._unit_text(u) for u in units)}
+                              "minItems": self.width, "maxItems": self.width}
+            if len(set(self.units)) == 1:
+                text = self._unit_text(self.units[0])
+            else:
+                text = "units per element: " + ", ".join(
+                    "any" if u is None else (u or "-") for u in self.units)
+            if text:
+                props["value"]["description"] = text
         else:
             for name, unit in zip(self.fields, self.units):
-                props[name] = {"type": "number", "description": self._unit_text(unit)}
+                props[name] = {"type": "number"}
+                if text := self._unit_text(unit):
+                    props[name]["description"] = text
         listing = ", ".join(f"{f} [{u}]" if u else f for f, u in zip(self.fields, self.units))
         source = f" ({description})" if description else ""
         return {"title": self.schema_name,

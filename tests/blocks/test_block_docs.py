@@ -8,7 +8,7 @@ import re
 
 import pytest
 
-from cosim.block import INHERIT
+from cosim.block import INHERIT, unit_text
 from cosim.describe import describe
 from cosim.registry import default_registry
 
@@ -22,7 +22,7 @@ def _size(p):
 
 
 def _unit(u):
-    return "any" if u is None else (u or "-")
+    return unit_text(u)
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -95,9 +95,9 @@ def test_cli_build_and_info(tmp_path, capsys):
 
 def test_cli_errors(tmp_path, capsys):
     assert cli(["fmu", "build", str(tmp_path)]) == 2
-    assert "not an FMU source folder" in capsys.readouterr().out
+    assert "cosim: error: " in (e := capsys.readouterr().err) and "not an FMU source folder" in e
     assert cli(["fmu", "info", str(tmp_path / "none.fmu")]) == 2
-    assert "no such file" in capsys.readouterr().out
+    assert "no such file" in capsys.readouterr().err
     folder = copy_motor(tmp_path / "dc_motor")
     (folder / "sources" / "dc_motor.c").write_text("broken(\n")
     assert cli(["fmu", "build", str(folder)]) == 1
