@@ -94,14 +94,17 @@ def test_ports_equal_the_python_block(plant, blocks, which, kind):
     fmu = made(FmuBlock, {"path": str(getattr(plant, which)), "kind": kind}, None, blocks)
     py = made(DiffDrive, {}, None, blocks)
 
+    def unit(p):  # an FMI 3.0 array has one unit: per-element units (m, m, rad) map to any
+        return None if which == "fmu3" and isinstance(p.unit, tuple) else p.unit
+
     def view(b):
         ins, outs = b.port_specs()
         feed = tuple(p.name for p in ins if p.feedthrough)
         starts = {m.name: m.starts for m in getattr(b, "_in_maps", [])}
-        return ([(p.name, b.declared_input_size(p), p.unit, p.elements, p.optional,
+        return ([(p.name, b.declared_input_size(p), unit(p), p.elements, p.optional,
                   starts.get(p.name, [p.default] * b.declared_input_size(p)), p.feedthrough)
                  for p in ins],
-                [(p.name, len(getattr(b, p.name)), p.unit, p.elements,
+                [(p.name, len(getattr(b, p.name)), unit(p), p.elements,
                   feed if p.depends is None else p.depends) for p in outs])
 
     assert view(fmu) == view(py)
