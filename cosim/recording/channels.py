@@ -97,11 +97,12 @@ def channels_from_record(model: Model, out_buffers: dict) -> list[Channel]:
         raise DiagramError(problems)
     out = []
     for e in entries:
-        node = model.nodes[e.block]
-        unit = node.outputs[e.port].unit or ""
+        buf = out_buffers[(e.block, e.port)]
+        units = model.nodes[e.block].outputs[e.port].units(len(buf))  # None: no unit
+        if e.indices is not None:
+            units = [units[i] for i in e.indices]
         o = e.signal.options
-        out.append(Channel(e.topic, [out_buffers[(e.block, e.port)]], list(e.fields),
-                           [unit] * len(e.fields), e.signal.kind,
+        out.append(Channel(e.topic, [buf], list(e.fields), list(units), e.signal.kind,
                            frame_id=str(o.get("parent", o.get("frame", "map"))),
                            child_frame_id=str(o.get("child", "base_link")),
                            description=f"{e.block}.{e.port}" + (
