@@ -20,6 +20,9 @@ parameters:
     arm_length: 7.0
     obstacles: paper     # a 0.5 m circle on the inner lane, half way round
     cell_size: 0.05
+  # Table 1 in radians of heading relative to the entry heading (= start[2]): the run's
+  # unwrapped heading spans about +0.7 .. -5.7 rad from it (docs/robot-model.md)
+  fuzzy_heading: {phi_unit: rad, phi_origin: -3.141592653589793}
   mission: {exit_arm: -1, turns: 1, planner: ls, clearance: 0.85}   # clearance = b + 0.1 m
 blocks:
   ref:   {type: roundabout_reference,
@@ -27,7 +30,7 @@ blocks:
   plant: {type: diff_drive, params: [$robot, {pose0: $start}]}
   odo:   {type: odometry, params: {r: $robot.r, b: $robot.b, d: $robot.d, pose0: $start}}
   kf:    {type: kalman_pose, params: {d: $robot.d, pose0: $start}}
-  fuzzy: {type: fuzzy_inertia}
+  fuzzy: {type: fuzzy_inertia, params: $fuzzy_heading}
   rac:   {type: rac, params: [$robot, $gains, {inertia_source: input}]}
   afc:   {type: afc, params: [$robot, {form: ideal, kt: 0.265, inertia_source: input}]}
   dist:  {type: constant_torque, params: {value: $disturbance.constant}}
@@ -43,6 +46,7 @@ record:
     - kf.pose
     - rac.error
     - fuzzy.inertia
+    - fuzzy.saturated
     - motor.tau
     - dist.torque
     - afc.disturbance_est

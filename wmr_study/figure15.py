@@ -9,7 +9,8 @@ instead (lane colours and direction arrows as in ``cosim plan --png``).
 
 Numbers returned (mm): tracking error e = ref.pose[0:2] - plant.pose[0:2] (max and RMS per
 axis, and of |e|), KF estimation error kf.pose[0:2] - plant.pose[0:2], and the driven
-path's distance to the planned path (cross-track, max and RMS).
+path's distance to the planned path (cross-track, max and RMS); with ``/fuzzy/saturated``
+recorded, the share of samples in which the fuzzy IN (Tables 1-2) sits at an outer value.
 """
 from __future__ import annotations
 
@@ -28,6 +29,8 @@ from blocks.roundabout.reference_block import RoundaboutReference
 from .plotting import draw_map, frame_map_axes, new_figure
 
 REF, PLANT, KF = "/ref/pose", "/plant/pose", "/kf/pose"
+SATURATED = "/fuzzy/saturated"
+"""fuzzy_inertia's flag: 1 while the heading is beyond Table 1's outer peaks."""
 
 
 def read_plan(trace: str | os.PathLike):
@@ -99,6 +102,10 @@ def tracking_numbers(signals: Mapping, path) -> dict[str, float]:
     d = distance_to_path(plant[1][np.all(np.isfinite(plant[1]), axis=1)], np.asarray(path, float))
     out["path_max_mm"], out["path_rms_mm"] = _max_rms_mm(d)
     out["duration_s"] = float((plant[0][-1] - plant[0][0]) * 1e-9)
+    if SATURATED in signals:
+        sig = signals[SATURATED]
+        flag = np.asarray(sig.fields[next(iter(sig.fields))], float).ravel()
+        out["in_saturated_share"] = float(np.mean(flag > 0.5)) if flag.size else math.nan
     return out
 
 
@@ -121,7 +128,7 @@ def figure15(trace: str | os.PathLike, png: str | os.PathLike,
     """Draw map, beams, planned path, driven (plant) and KF paths of ``trace`` into ``png``
     with the tracking errors over time; return the numbers of :func:`tracking_numbers`."""
     road_map, result = _plan_of(trace, params)
-    signals = read_signals(trace, [REF, PLANT, KF])
+    signals = read_signals(trace, [REF, PLANT, KF, SATURATED])
     numbers = tracking_numbers(signals, result.path)
     fig = new_figure((8, 10.5))
     ax = fig.add_axes((0.1, 0.33, 0.85, 0.62))

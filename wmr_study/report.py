@@ -209,18 +209,24 @@ def roundabout_section(runs, results: Mapping[str, CaseResult]) -> list[str]:
              "RAC-AFC with fuzzy IN and the Kalman filter over noisy sensors. Tracking error "
              "e = ref - plant (point P); KF error = KF estimate - plant.", "",
              r"| run | duration [s] | max \|e\| [mm] | RMS \|e\| [mm] | max off the planned "
-             "path [mm] | KF error RMS [mm] |", "|---|---:|---:|---:|---:|---:|"]
+             "path [mm] | KF error RMS [mm] | fuzzy IN saturated [% of samples] |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
     for name, _, n in runs:
+        sat = n.get("in_saturated_share", float("nan"))
         lines.append(f"| `{name}` | {n['duration_s']:.1f} | {fmt(n['tracking_max_norm_mm'])} | "
                      f"{fmt(n['tracking_rms_norm_mm'])} | {fmt(n['path_max_mm'])} | "
-                     f"{fmt(n.get('kf_rms_norm_mm', float('nan')))} |")
+                     f"{fmt(n.get('kf_rms_norm_mm', float('nan')))} | "
+                     f"{'—' if math.isnan(sat) else f'{100 * sat:.1f}'} |")
+    lines += ["", "Fuzzy IN saturated: the share of recorded samples in which the heading "
+              "(KF estimate, relative to the entry heading, radians; docs/robot-model.md) lies "
+              "beyond Table 1's outer peaks, so IN sits at an outer value (`fuzzy.saturated`)."]
     kf = results.get("rac_afc_kf_constant") or results.get("rac_afc_kf_none")
     if kf is not None and kf.ok:
         e = max(kf.stats.max_x, kf.stats.max_y) * 1e3
         worst = max(n["tracking_max_norm_mm"] for _, _, n in runs)
         lines += ["", f"The paper-study RAC-AFC-KF case (`{kf.name}`) has max error {fmt(e)} mm "
                   f"per axis; the roundabout run's largest is {fmt(worst)} mm: the same order, "
-                  "set by the sensor noise through the Kalman filter, not by the path."]
+                  "not set by the path (the error decomposition names its sources)."]
     for name, png, _ in runs:
         lines += ["", f"![Figure 15: {name}]({png})", "", f"*Figure 15: map, planned path, "
                   f"driven and KF paths of `{name}`.*"]

@@ -14,6 +14,24 @@ IN_LOW, IN_HIGH = 0.4, 1.4
 """Bounds of eq 15 on IN, as fractions of diag(M_red)."""
 
 
+class InertiaClip:
+    """Eq 15's bounds on an input IN: clip [IN_r, IN_l] to [lo, hi], warn once (RAC and AFC)."""
+
+    def __init__(self, who: str, lo: float, hi: float, warn) -> None:
+        self.who, self.lo, self.hi, self._warn = who, lo, hi, warn
+        self._warned = False
+
+    def __call__(self, inr: float, inl: float) -> tuple[float, float]:
+        lo, hi = self.lo, self.hi
+        if lo <= inr <= hi and lo <= inl <= hi:
+            return inr, inl
+        if not self._warned:
+            self._warned = True
+            self._warn(f"{self.who} inertia input [{inr:g}, {inl:g}] outside eq 15's bounds "
+                       f"[{lo:.4g}, {hi:.4g}] kg m^2: clipped (warned once)")
+        return min(max(inr, lo), hi), min(max(inl, lo), hi)
+
+
 class Afc(Block):
     """AFC inner loop: tau_d* = tau_meas - IN theta_ddot_meas (eq 14), torque = cmd + tau_d*.
 
@@ -95,8 +113,7 @@ class Afc(Block):
         self._in = (self.model.diagonal if self.inertia_source == "model"
                     else list(self.inertia_value))
         self._use_input = self.inertia_source == "input"
-        self._warn = ctx.warn
-        self._warned = False
+        self._clip = InertiaClip("AFC", self._lo, self._hi, ctx.warn)
         tf = self.filter_time_constant
         self._alpha = 1.0 - math.exp(-ctx.period / tf) if tf > 0.0 else 1.0
         self._est = [0.0, 0.0]
@@ -106,15 +123,7 @@ class Afc(Block):
     def _inertia(self) -> tuple[float, float]:
         if not self._use_input:
             return self._in
-        inr, inl = self.inertia
-        lo, hi = self._lo, self._hi
-        if lo <= inr <= hi and lo <= inl <= hi:
-            return inr, inl
-        if not self._warned:
-            self._warned = True
-            self._warn(f"AFC inertia input [{inr:g}, {inl:g}] outside eq 15's bounds "
-                       f"[{lo:.4g}, {hi:.4g}] kg m^2: clipped (warned once)")
-        return min(max(inr, lo), hi), min(max(inl, lo), hi)
+        return self._clip(*self.inertia)
 
     def _raw_estimate(self) -> tuple[float, float]:
         inr, inl = self._inertia()

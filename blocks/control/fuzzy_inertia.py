@@ -9,8 +9,11 @@ import numpy as np
 from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
-PHI_BOUNDS_DEG = (-6.7, -4.8, -3.3, -1.9, -0.45, 1.0)
-"""Table 1: the ranges VL, L, M, H, VH of phi [deg], as six consecutive bounds."""
+PHI_BOUNDS = (-6.7, -4.8, -3.3, -1.9, -0.45, 1.0)
+"""Table 1: the ranges VL, L, M, H, VH of phi, as six consecutive bounds (read in radians of
+unwrapped heading by default, param phi_unit; see docs/robot-model.md)."""
+PHI_BOUNDS_DEG = PHI_BOUNDS
+"""The same numbers under their old name (they were read as degrees before)."""
 INERTIA_BOUNDS = (0.27, 0.30, 0.33, 0.36, 0.40, 0.43)
 """Table 2: the ranges VS, S, M, L, VL of IN_R and IN_L [kg m^2], as six bounds."""
 RULES = ((0, 0, 4), (1, 1, 3), (2, 2, 2), (3, 3, 1), (4, 4, 0))
@@ -68,7 +71,7 @@ def centroid(weights, out_sets: np.ndarray, lo: float, hi: float) -> np.ndarray:
 
 
 def infer(phi_deg, in_sets: np.ndarray, out_sets: np.ndarray, lo: float, hi: float):
-    """(IN_R, IN_L) arrays for headings in degrees: min implication, max aggregation.
+    """(IN_R, IN_L) arrays for headings in the unit of in_sets: min implication, max aggregation.
 
     phi is saturated at the outer sets' peaks (the outer sets act as shoulders).
     """
@@ -92,29 +95,42 @@ def wrap_deg(phi_deg: float) -> float:
 class FuzzyInertia(Block):
     """Fuzzy estimate of the wheel inertias IN_R, IN_L from the heading phi.
 
-    Mamdani inference (paper section "Estimation of inertial matrix", Tables 1 and 2):
-    phi in degrees is fuzzified into five triangular sets VL..VH, the five rules map them
-    to the output sets VS..VL (VL -> IN_R VS, IN_L VL; ... VH -> IN_R VL, IN_L VS),
-    implication is min, aggregation max, and the crisp value is the centroid of eq 16
-    (computed exactly for the piecewise-linear aggregate). Triangles: peak at the middle of
-    each table range, feet at the neighbouring peaks. phi is wrapped to (-180, 180] deg
-    (param wrap) and saturated at the outer peaks, so headings beyond the table give the
-    outer sets' values. Per call, a table of the same inference (lut_points nodes between
-    the outer peaks) is interpolated linearly; lut_points = 0 runs the inference directly.
+    Mamdani inference (paper section "Estimation of inertial matrix", Tables 1 and 2, eq 16):
+    the heading u = phi - phi_origin is fuzzified into five triangular sets VL..VH, the five
+    rules map them to the output sets VS..VL (VL -> IN_R VS, IN_L VL; ... VH -> IN_R VL,
+    IN_L VS), implication is min, aggregation max, and the crisp value is the centroid of
+    eq 16 (computed exactly for the piecewise-linear aggregate). Triangles: peak at the
+    middle of each table range, feet at the neighbouring peaks.
+
+    phi_unit rad (default): Table 1's universe -6.7 .. 1 is read in radians of unwrapped
+    heading (the span of a clockwise roundabout with one full turn; docs/robot-model.md
+    gives the reason), phi_origin is the heading the table's 0 stands for (the entry
+    heading), and the heading is not wrapped. phi_unit deg: the table in degrees (the
+    paper's column label), with wrap: true wrapping u to (-180, 180] deg as before.
+    u is saturated at the outer peaks, so headings beyond the table give the outer sets'
+    values. Per call, a table of the same inference (lut_points nodes between the outer
+    peaks) is interpolated linearly; lut_points = 0 runs the inference directly.
     """
 
     type_name = "fuzzy_inertia"
     inputs = (Port("phi", size=1, unit="rad", doc="heading of the robot"),)
     outputs = (Port("inertia", size=2, unit="kg m^2",
                     doc="estimated inertias [IN_R, IN_L] (diagonal of IN, eq 14)",
-                    elements=("IN_R", "IN_L")),)
+                    elements=("IN_R", "IN_L")),
+               Port("saturated", size=1,
+                    doc="1 while the heading is beyond Table 1's outer peaks (IN at an "
+                        "outer value), else 0"),)
     params = (
-        Param("phi_bounds", kind="vector", default=list(PHI_BOUNDS_DEG), unit="deg",
-              doc="bounds of the input ranges VL, L, M, H, VH (Table 1)", size=6),
+        Param("phi_bounds", kind="vector", default=list(PHI_BOUNDS),
+              doc="bounds of the input ranges VL, L, M, H, VH (Table 1), in phi_unit", size=6),
+        Param("phi_unit", kind="choice", default="rad", choices=("rad", "deg"),
+              doc="unit Table 1 is read in: rad (unwrapped heading) or deg"),
+        Param("phi_origin", kind="float", default=0.0, unit="rad",
+              doc="heading that Table 1's 0 stands for: the block reads phi - phi_origin"),
         Param("inertia_bounds", kind="vector", default=list(INERTIA_BOUNDS), unit="kg m^2",
               doc="bounds of the output ranges VS, S, M, L, VL (Table 2)", size=6),
-        Param("wrap", kind="bool", default=True,
-              doc="wrap phi to (-180, 180] deg before saturating"),
+        Param("wrap", kind="bool", default=False,
+              doc="wrap phi - phi_origin to (-pi, pi] (rad) or (-180, 180] (deg) first"),
         Param("lut_points", kind="int", default=2001,
               doc="nodes of the interpolation table (0 = exact inference every call)", low=0),
     )
@@ -131,14 +147,29 @@ class FuzzyInertia(Block):
             raise ParameterError("must be 0 (no table) or at least 2", "lut_points")
         self._in_sets = triangles(self.phi_bounds)
         self._out_sets = triangles(self.inertia_bounds)
-        self._lo_deg = float(self._in_sets[0, 1])
+        self._lo_deg = float(self._in_sets[0, 1])     # outer peaks, in phi_unit
         self._hi_deg = float(self._in_sets[-1, 1])
+        self._scale = 1.0 if self.phi_unit == "rad" else 180.0 / math.pi
+        self._half_turn = math.pi if self.phi_unit == "rad" else 180.0
+
+    def _table_input(self, phi: float) -> float:
+        """phi [rad] as the table reads it: (phi - phi_origin) in phi_unit, wrapped if asked."""
+        u = (phi - self.phi_origin) * self._scale
+        h = self._half_turn
+        if self.wrap and not -h < u <= h:
+            u = wrap_deg(u * 180.0 / h) * h / 180.0
+        return u
+
+    def is_saturated(self, phi) -> np.ndarray:
+        """True where phi [rad, array] lies beyond the outer peaks (IN at an outer value)."""
+        u = np.array([self._table_input(v) for v in
+                      np.atleast_1d(np.asarray(phi, dtype=float)).tolist()])
+        return (u <= self._lo_deg) | (u >= self._hi_deg)
 
     def exact(self, phi):
         """(IN_R, IN_L) from the inference itself (no table); phi [rad] a float or array."""
-        d = np.degrees(np.atleast_1d(np.asarray(phi, dtype=float)))
-        if self.wrap:
-            d = np.array([wrap_deg(v) for v in d.tolist()])
+        d = np.array([self._table_input(v) for v in
+                      np.atleast_1d(np.asarray(phi, dtype=float)).tolist()])
         b = self.inertia_bounds
         r, l = infer(d, self._in_sets, self._out_sets, b[0], b[-1])
         return (float(r[0]), float(l[0])) if np.ndim(phi) == 0 else (r, l)
@@ -159,12 +190,11 @@ class FuzzyInertia(Block):
         self.output(0.0)
 
     def output(self, t: float) -> None:
+        d = self._table_input(self.phi[0])
+        self.saturated[0] = 1.0 if (d <= self._lo_deg or d >= self._hi_deg) else 0.0
         if not self._nodes:
             self.inertia[:] = self.exact(self.phi[0])
             return
-        d = math.degrees(self.phi[0])
-        if self.wrap and not -180.0 < d <= 180.0:
-            d = wrap_deg(d)
         nodes = self._nodes
         if d <= nodes[0]:
             self.inertia[0] = self._lut_r[0]

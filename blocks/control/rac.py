@@ -6,6 +6,7 @@ import math
 from cosim.block import CONTINUOUS, Block, Param, Port
 from cosim.errors import ParameterError
 
+from blocks.control.afc import IN_HIGH, IN_LOW, InertiaClip
 from blocks.robot.model import RobotModel
 from blocks.robot.params import INERTIA_SOURCE, POSE, ROBOT_PARAMS, WHEELS
 
@@ -84,6 +85,7 @@ class Rac(Block):
         self._lookahead = self.mapping == "lookahead"
         self._kp = tuple(self.kp)
         self._kd = tuple(self.kd)
+        self._clip = InertiaClip("RAC", IN_LOW * md.m11, IN_HIGH * md.m11, ctx.warn)
 
     def output(self, t: float) -> None:
         xr, yr, pr = self.pose_ref
@@ -116,7 +118,7 @@ class Rac(Block):
             self.torque[0] = md.m11 * acc_r + md.m12 * acc_l + cr
             self.torque[1] = md.m12 * acc_r + md.m11 * acc_l + cl
         else:
-            inr, inl = self.inertia if self._use_input else self._in
+            inr, inl = self._clip(*self.inertia) if self._use_input else self._in
             self.torque[0] = inr * acc_r
             self.torque[1] = inl * acc_l
         err = self.error

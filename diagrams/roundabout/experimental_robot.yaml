@@ -22,4 +22,5 @@ blocks:
                                    d: $experimental_robot.d, pose0: $start}}
   kf:    {type: kalman_pose, params: {d: $experimental_robot.d, pose0: $start}}
   fuzzy: {type: fuzzy_inertia,
-          params: {inertia_bounds: [0.1769, 0.1966, 0.2162, 0.2359, 0.2621, 0.2818]}}
+          params: [$fuzzy_heading,
+                   {inertia_bounds: [0.1769, 0.1966, 0.2162, 0.2359, 0.2621, 0.2818]}]}

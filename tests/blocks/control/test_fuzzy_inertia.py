@@ -21,6 +21,12 @@ GRID_DEG = np.linspace(-5.75, 0.275, 61)
 
 
 def block(**params):
+    """The block with Table 1 in degrees (the reading these grid tests were written for)."""
+    params = {"phi_unit": "deg", "wrap": True, **params}
+    return harness(FuzzyInertia, params, inputs={"phi": [0.0]})
+
+
+def rad_block(**params):
     return harness(FuzzyInertia, params, inputs={"phi": [0.0]})
 
 
@@ -111,6 +117,48 @@ def test_saturates_outside_the_table_and_wraps_at_180_deg():
     assert at(b, math.radians(-3.0) + 4 * math.pi) == pytest.approx(at(b, math.radians(-3.0)))
     nowrap = block(wrap=False)
     assert at(nowrap, math.radians(181.0)) == high
+
+
+def test_radians_by_default_at_a_known_heading_by_hand():
+    """Default: Table 1 in radians of unwrapped heading (no wrap), relative to phi_origin.
+
+    phi = -1.0 rad lies between the peaks of H (-1.175) and VH (0.275): mu_H =
+    (0.275 - (-1.0))/1.45 = 0.87931, mu_VH = (-1.0 - (-1.175))/1.45 = 0.12069. IN_R fires
+    L (0.345, 0.38, 0.415) at 0.87931 and VL (0.38, 0.415, 0.43) at 0.12069; the centroid
+    of that piecewise-linear aggregate, integrated by hand below (trapezoids on the exact
+    breakpoints), is the reference.
+    """
+    b = rad_block(lut_points=0)
+    assert (b.phi_unit, b.wrap, b.phi_origin) == ("rad", False, 0.0)
+    mu_h, mu_vh = (0.275 - -1.0) / 1.45, (-1.0 - -1.175) / 1.45
+    assert mu_h + mu_vh == pytest.approx(1.0)
+    # IN_R aggregate: L clipped at mu_h, VL clipped at mu_vh; breakpoints by hand
+    y1 = 0.345 + mu_h * 0.035            # L rises to mu_h
+    y2 = 0.415 - mu_h * 0.035            # L falls from mu_h
+    y3 = 0.415 - mu_vh * 0.035           # L falls to mu_vh (VL already at mu_vh there)
+    y4 = 0.415 + (1 - mu_vh) * 0.015     # VL falls from mu_vh to 0 at 0.43
+    knots = [(0.345, 0.0), (y1, mu_h), (y2, mu_h), (y3, mu_vh), (y4, mu_vh), (0.43, 0.0)]
+    area = moment = 0.0
+    for (xa, ma), (xb, mb) in zip(knots[:-1], knots[1:]):
+        area += (xb - xa) * (ma + mb) / 2
+        moment += (xb - xa) * (ma * (2 * xa + xb) + mb * (xa + 2 * xb)) / 6
+    assert b.exact(-1.0)[0] == pytest.approx(moment / area, abs=1e-12)
+    assert b.exact(-1.0) == pytest.approx(brute_force(-1.0), abs=1e-8)
+    # unwrapped: -1 rad - 2 pi is beyond VL's peak (saturates low), not the same as -1 rad
+    assert at(rad_block(), -1.0 - 2 * math.pi) == at(rad_block(), -5.75)
+    # phi_origin shifts the table: the entry heading -pi reads as 0 of Table 1
+    shifted = rad_block(phi_origin=-math.pi, lut_points=0)
+    assert shifted.exact(-math.pi - 1.0) == pytest.approx(b.exact(-1.0), abs=1e-12)
+    assert list(shifted.is_saturated(np.array([-math.pi, -math.pi + 0.5, -math.pi - 6.0]))) \
+        == [False, True, True]
+
+
+def test_degrees_stay_a_parameter():
+    deg = block(lut_points=0)
+    rad = rad_block(lut_points=0)
+    assert deg.exact(math.radians(-2.0)) == pytest.approx(rad.exact(-2.0), abs=1e-12)
+    assert at(rad_block(wrap=True), -3.0 + 4 * math.pi) == pytest.approx(
+        at(rad_block(), -3.0), abs=1e-9)
 
 
 def test_bad_parameters():

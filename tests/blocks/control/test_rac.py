@@ -116,3 +116,15 @@ def test_check():
     with pytest.raises(ParameterError) as e:
         harness(Rac, {"b": 0.0})
     assert e.value.param == "b"
+
+
+def test_input_inertia_is_clipped_to_eq_15_like_afc():
+    """RAC clips the IN port to 0.4 M .. 1.4 M with one warning, as the AFC block does."""
+    pose, vel = (0.9, 2.1, 0.4), (0.3, 0.15, 0.1)
+    m = RobotModel(**SIMULATION).m11
+    b = rac_at({"inertia_source": "input"}, pose, vel, inertia=(0.9, 0.3))
+    b.output(0.001)
+    acc = b.wheel_accel_cmd
+    assert b.torque == pytest.approx([1.4 * m * acc[0], 0.3 * acc[1]], rel=1e-12)
+    warnings = [msg for lvl, msg in b._logged if lvl == "warning"]
+    assert len(warnings) == 1 and "clipped" in warnings[0]
