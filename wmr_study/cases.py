@@ -33,7 +33,10 @@ QUICK_STOP_TIME = 10.0
 STEP_STUDY_STOP_TIME = 10.0
 STEP_STUDY_STEPS = (1e-3, 5e-4, 2.5e-4)
 STEP_STUDY_CONTROLLERS = ("rac_afc", "rac_afc_delayed", "rac_afc_measured")
-STEP_STUDY_DISTURBANCES = ("constant", "harmonic")
+STEP_STUDY_DISTURBANCES = ("constant", "harmonic", "harmonic_paper_scale")
+STEP_STUDY_SKIP = {("rac_afc_measured", "harmonic")}
+"""Not in the step study: the measured AFC diverges under 10^4 N m at every step (its
+~50 ms filter delay leaves ~500 N m unrejected; the comparison table shows the case)."""
 
 
 def diagram_dir() -> Path:
@@ -117,4 +120,5 @@ class StepRun:
 
 def step_study_runs() -> tuple[StepRun, ...]:
     return tuple(StepRun(Case(c, d), h) for c in STEP_STUDY_CONTROLLERS
-                 for d in STEP_STUDY_DISTURBANCES for h in STEP_STUDY_STEPS)
+                 for d in STEP_STUDY_DISTURBANCES if (c, d) not in STEP_STUDY_SKIP
+                 for h in STEP_STUDY_STEPS)

@@ -28,7 +28,7 @@ from blocks.roundabout.reference_block import RoundaboutReference
 
 from .plotting import draw_map, frame_map_axes, new_figure
 
-REF, PLANT, KF = "/ref/pose", "/plant/pose", "/kf/pose"
+REF, PLANT, KF, MEAS = "/ref/pose", "/plant/pose", "/kf/pose", "/meas/z"
 SATURATED = "/fuzzy/saturated"
 """fuzzy_inertia's flag: 1 while the heading is beyond Table 1's outer peaks."""
 
@@ -128,17 +128,19 @@ def figure15(trace: str | os.PathLike, png: str | os.PathLike,
     """Draw map, beams, planned path, driven (plant) and KF paths of ``trace`` into ``png``
     with the tracking errors over time; return the numbers of :func:`tracking_numbers`."""
     road_map, result = _plan_of(trace, params)
-    signals = read_signals(trace, [REF, PLANT, KF, SATURATED])
+    signals = read_signals(trace, [REF, PLANT, KF, MEAS, SATURATED])
     numbers = tracking_numbers(signals, result.path)
-    fig = new_figure((8, 10.5))
-    ax = fig.add_axes((0.1, 0.33, 0.85, 0.62))
-    draw_map(ax, road_map)
-    _draw_plan(ax, result)
-    for topic, style, label in ((PLANT, dict(color="#d35400", lw=1.3), "driven (plant)"),
-                                (KF, dict(color="#16a085", lw=0.8, ls=":"), "KF estimate")):
-        xy = _xy(signals, topic)
-        if xy is not None:
-            ax.plot(xy[1][:, 0], xy[1][:, 1], label=label, **style)
+    fig = new_figure((14, 10.5))
+    ax = fig.add_axes((0.05, 0.33, 0.5, 0.62))
+    zoom = fig.add_axes((0.62, 0.33, 0.36, 0.55))
+    for a in (ax, zoom):
+        draw_map(a, road_map)
+        _draw_plan(a, result)
+        for topic, style, label in _PATHS:
+            xy = _xy(signals, topic)
+            if xy is not None:
+                a.plot(xy[1][:, 0], xy[1][:, 1], label=label, **style)
+    _zoom(ax, zoom, signals)
     st = result.stats
     side = st.get("traffic") or "no"
     ax.set_title((title or f"{str(st.get('planner', '')).upper()} plan and RAC-AFC-KF run, "
@@ -147,9 +149,43 @@ def figure15(trace: str | os.PathLike, png: str | os.PathLike,
                  f"{numbers['tracking_rms_norm_mm']:.2f} mm; off the planned path max "
                  f"{numbers['path_max_mm']:.2f} mm", fontsize=10)
     frame_map_axes(ax, road_map)
-    _draw_errors(fig.add_axes((0.1, 0.05, 0.85, 0.2)), signals)
+    if ax.get_legend() is not None:
+        ax.get_legend().remove()
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(0.62, 0.33), ncol=2,
+               fontsize=8, frameon=False)
+    _draw_errors(fig.add_axes((0.05, 0.05, 0.5, 0.2)), signals)
     fig.savefig(png)
     return numbers
+
+
+_PATHS = (
+    (MEAS, dict(color="0.35", lw=0, marker=".", ms=2.5, alpha=0.7),
+     "sensor path before the KF (z: LRF x, odometry y)"),
+    (KF, dict(color="#16a085", lw=0.9), "after the KF (KF path)"),
+    (PLANT, dict(color="#d35400", lw=1.3), "AFC path (driven, RAC-AFC)"),
+)
+
+
+def _zoom(ax, zoom, signals, half: float = 0.25) -> None:
+    """A 2 x ``half`` m window of the map around the largest KF error, boxed on the map."""
+    kf, plant = _xy(signals, KF), _xy(signals, PLANT)
+    if kf is None or plant is None:
+        zoom.set_visible(False)
+        return
+    _, pk, pp = _common(kf, plant)
+    e = np.hypot(*(pk - pp).T)
+    i = int(np.nanargmax(np.where(np.isfinite(e), e, -1.0)))
+    cx, cy = pp[i]
+    from matplotlib.patches import Rectangle
+    ax.add_patch(Rectangle((cx - half, cy - half), 2 * half, 2 * half, fill=False,
+                           ec="black", lw=1.0, zorder=10))
+    zoom.set_xlim(cx - half, cx + half)
+    zoom.set_ylim(cy - half, cy + half)
+    zoom.set_aspect("equal", adjustable="box")
+    zoom.set_title(f"zoom (box on the map): largest KF error {e[i] * 1e3:.1f} mm", fontsize=9)
+    if zoom.get_legend() is not None:
+        zoom.get_legend().remove()
 
 
 def _draw_plan(ax, result) -> None:

@@ -1,8 +1,10 @@
 """PNG figures in the manner of the paper's Figures 5-8, and the AFC residual against h.
 
-matplotlib with the Agg backend (no display needed). Errors are plotted as |e| in mm on log
-axes: the controllers' errors span ten decades. A diverged case has no curve, only a legend
-entry saying when it diverged.
+matplotlib with the Agg backend (no display needed). As in the paper, errors are plotted
+signed, in mm, on linear axes; because the controllers' errors span ten decades, each such
+figure has a second one (``*_log.png``) with |e| on log axes. Trajectory rows have a zoom
+panel around the worst error so the curves can be told apart; legends sit outside the
+data. A diverged case has no curve, only a legend entry saying when it diverged.
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ from typing import Sequence
 import matplotlib
 
 matplotlib.use("Agg")
+import matplotlib.patches  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -19,7 +22,8 @@ from .metrics import tracking_error  # noqa: E402
 from .results import CaseResult  # noqa: E402
 
 COLORS = {"rac": "tab:red", "afc": "tab:blue", "rac_afc": "tab:green",
-          "rac_afc_kf": "tab:purple", "rac_afc_delayed": "tab:orange"}
+          "rac_afc_kf": "tab:purple", "rac_afc_delayed": "tab:orange",
+          "rac_afc_measured": "tab:brown"}
 LINESTYLES = {"none": "--", "constant": ":", "harmonic": "-", "harmonic2": "-"}
 DPI = 110
 
@@ -34,7 +38,33 @@ def _abs_mm(e: np.ndarray) -> np.ndarray:
     return np.where(a > 0, a, np.nan)      # log axes: leave exact zeros out
 
 
-def trajectory_panel(ax, results: Sequence[CaseResult], title: str) -> None:
+def _outside_legend(ax, below: bool = False) -> None:
+    if below:
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
+                  frameon=False)
+    else:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+
+
+def _worst(results: Sequence[CaseResult]):
+    """(case, sample index, error) of the largest finite cross-track error (the part of e
+    normal to the reference heading, the part that separates the paths) among the ok cases."""
+    best = None
+    for r in results:
+        if not r.ok or not len(r.t):
+            continue
+        ex, ey = tracking_error(r.ref, r.plant)
+        phi = r.ref[:, 2]
+        e = np.abs(-np.sin(phi) * ex + np.cos(phi) * ey)
+        if not np.isfinite(e).any():
+            continue
+        i = int(np.nanargmax(e))
+        if best is None or e[i] > best[2]:
+            best = (r, i, float(e[i]))
+    return best
+
+
+def _draw_paths(ax, results: Sequence[CaseResult]) -> None:
     ref = next((r for r in results if len(r.t)), None)
     if ref is not None:
         ax.plot(ref.ref[:, 0], ref.ref[:, 1], color="black", lw=2.5, alpha=0.35,
@@ -45,17 +75,44 @@ def trajectory_panel(ax, results: Sequence[CaseResult], title: str) -> None:
                     label=_label(r))
         else:
             ax.plot([], [], lw=1.0, ls=":", color=COLORS.get(r.case.controller), label=_label(r))
+
+
+def trajectory_panel(ax, results: Sequence[CaseResult], title: str, zoom_ax=None) -> None:
+    """The paths on the map (legend outside); with ``zoom_ax``, a zoom around the worst
+    cross-track error (half-width 4 x that error, at least 1 cm) where the curves separate."""
+    _draw_paths(ax, results)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    worst = _worst(results)
+    if zoom_ax is None or worst is None:
+        _outside_legend(ax)
+        return
+    r, i, e = worst
+    cx, cy = r.ref[i, 0], r.ref[i, 1]
+    half = max(4.0 * e, 0.01)
+    ax.add_patch(matplotlib.patches.Rectangle((cx - half, cy - half), 2 * half, 2 * half,
+                                              fill=False, ec="0.3", lw=0.8))
+    _draw_paths(zoom_ax, results)
+    for line in zoom_ax.lines:
+        line.set_marker(".")
+        line.set_markersize(2)
+    zoom_ax.set_xlim(cx - half, cx + half)
+    zoom_ax.set_ylim(cy - half, cy + half)
+    zoom_ax.set_aspect("equal", adjustable="box")
+    zoom_ax.set_title(f"zoom (box in the map) at the largest cross-track error, {e * 1e3:.3g} mm\n"
+                      f"({r.case.controller_label}, t = {r.t[i]:.1f} s)", fontsize=9)
+    zoom_ax.set_xlabel("x [m]")
+    zoom_ax.grid(alpha=0.3)
+    _outside_legend(zoom_ax, below=True)
 
 
 def error_panel(ax, results: Sequence[CaseResult], axis: int, title: str,
-                with_disturbance: bool = False) -> None:
-    """|e_x| (axis 0) or |e_y| (axis 1) in mm against time, log scale."""
+                with_disturbance: bool = False, log: bool = False) -> None:
+    """e_x (axis 0) or e_y (axis 1) in mm against time: signed and linear (as the paper's
+    Figures 5-8), or ``log``: |e| on a log scale."""
     for r in results:
         color = COLORS.get(r.case.controller)
         ls = LINESTYLES.get(r.case.disturbance, "-") if with_disturbance else "-"
@@ -63,13 +120,15 @@ def error_panel(ax, results: Sequence[CaseResult], axis: int, title: str,
             ax.plot([], [], ls=":", color=color, label=_label(r, with_disturbance))
             continue
         e = tracking_error(r.ref, r.plant)[axis]
-        ax.plot(r.t, _abs_mm(e), lw=0.8, ls=ls, color=color, label=_label(r, with_disturbance))
-    ax.set_yscale("log")
+        ax.plot(r.t, _abs_mm(e) if log else e * 1e3, lw=0.8, ls=ls, color=color,
+                label=_label(r, with_disturbance))
+    if log:
+        ax.set_yscale("log")
     ax.set_xlabel("t [s]")
-    ax.set_ylabel(f"|e_{'xy'[axis]}| [mm]")
+    ax.set_ylabel(f"|e_{'xy'[axis]}| [mm]" if log else f"e_{'xy'[axis]} [mm]")
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    _outside_legend(ax, below=True)
 
 
 def _save(fig, path: Path) -> Path:
@@ -79,35 +138,57 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+def log_path(path: Path) -> Path:
+    """The log |e| companion of a figure: ``fig5.png`` -> ``fig5_log.png``."""
+    return path.with_name(f"{path.stem}_log{path.suffix}")
+
+
 def figure5(results: Sequence[CaseResult], zoom: Sequence[CaseResult], path: Path,
-            title: str) -> Path:
-    """(a) trajectories; (b) y errors, all; (c) y errors, zoom; (d) x all; (e) x zoom."""
-    fig = plt.figure(figsize=(11, 12))
+            title: str, log: bool = False) -> Path:
+    """(a) trajectories and a zoom; (b) y errors, all; (c) y errors, AFC and RAC-AFC;
+    (d) x all; (e) x AFC and RAC-AFC. Signed linear errors; ``log``: |e| on log axes."""
+    fig = plt.figure(figsize=(12, 13))
     gs = fig.add_gridspec(3, 2, height_ratios=[1.3, 1, 1])
-    trajectory_panel(fig.add_subplot(gs[0, :]), results, f"(a) trajectory: {title}")
-    error_panel(fig.add_subplot(gs[1, 0]), results, 1, "(b) y tracking error, all controllers")
-    error_panel(fig.add_subplot(gs[1, 1]), zoom, 1, "(c) y tracking error, AFC and RAC-AFC")
-    error_panel(fig.add_subplot(gs[2, 0]), results, 0, "(d) x tracking error, all controllers")
-    error_panel(fig.add_subplot(gs[2, 1]), zoom, 0, "(e) x tracking error, AFC and RAC-AFC")
+    if not log:
+        trajectory_panel(fig.add_subplot(gs[0, 0]), results, f"(a) trajectory: {title}",
+                         zoom_ax=fig.add_subplot(gs[0, 1]))
+    else:
+        trajectory_panel(fig.add_subplot(gs[0, :]), results, f"(a) trajectory: {title}")
+    error_panel(fig.add_subplot(gs[1, 0]), results, 1, "(b) y tracking error, all controllers",
+                log=log)
+    error_panel(fig.add_subplot(gs[1, 1]), zoom, 1, "(c) y tracking error, AFC and RAC-AFC",
+                log=log)
+    error_panel(fig.add_subplot(gs[2, 0]), results, 0, "(d) x tracking error, all controllers",
+                log=log)
+    error_panel(fig.add_subplot(gs[2, 1]), zoom, 0, "(e) x tracking error, AFC and RAC-AFC",
+                log=log)
     return _save(fig, path)
 
 
-def figure_trajectory_xy(results: Sequence[CaseResult], path: Path, title: str) -> Path:
-    """Figures 6 and 7: (a) trajectories; (b) x errors; (c) y errors."""
-    fig = plt.figure(figsize=(11, 9))
+def figure_trajectory_xy(results: Sequence[CaseResult], path: Path, title: str,
+                         log: bool = False) -> Path:
+    """Figures 6 and 7: (a) trajectories and a zoom; (b) x errors; (c) y errors."""
+    fig = plt.figure(figsize=(12, 10))
     gs = fig.add_gridspec(2, 2, height_ratios=[1.3, 1])
-    trajectory_panel(fig.add_subplot(gs[0, :]), results, f"(a) trajectory: {title}")
-    error_panel(fig.add_subplot(gs[1, 0]), results, 0, "(b) x tracking error")
-    error_panel(fig.add_subplot(gs[1, 1]), results, 1, "(c) y tracking error")
+    if not log:
+        trajectory_panel(fig.add_subplot(gs[0, 0]), results, f"(a) trajectory: {title}",
+                         zoom_ax=fig.add_subplot(gs[0, 1]))
+    else:
+        trajectory_panel(fig.add_subplot(gs[0, :]), results, f"(a) trajectory: {title}")
+    error_panel(fig.add_subplot(gs[1, 0]), results, 0, "(b) x tracking error", log=log)
+    error_panel(fig.add_subplot(gs[1, 1]), results, 1, "(c) y tracking error", log=log)
     return _save(fig, path)
 
 
-def figure_errors(results: Sequence[CaseResult], path: Path, title: str) -> Path:
+def figure_errors(results: Sequence[CaseResult], path: Path, title: str,
+                  log: bool = False) -> Path:
     """Figure 8 and the like: (a) x errors; (b) y errors, one curve per case, labelled with
     its disturbance (dashed: none, dotted: constant, solid: harmonic)."""
-    fig, (ax, ay) = plt.subplots(1, 2, figsize=(11, 4.5))
-    error_panel(ax, results, 0, f"(a) x tracking error, {title}", with_disturbance=True)
-    error_panel(ay, results, 1, f"(b) y tracking error, {title}", with_disturbance=True)
+    fig, (ax, ay) = plt.subplots(1, 2, figsize=(12, 5.5))
+    error_panel(ax, results, 0, f"(a) x tracking error, {title}", with_disturbance=True,
+                log=log)
+    error_panel(ay, results, 1, f"(b) y tracking error, {title}", with_disturbance=True,
+                log=log)
     return _save(fig, path)
 
 

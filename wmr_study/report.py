@@ -85,6 +85,63 @@ def comparison(results: Mapping[str, CaseResult]) -> list[str]:
     return rows + ["", _summary(results) + " " + "; ".join(prose) + ".", "", "Why:", ""] + notes
 
 
+AFC_FORMS = (("rac_afc", "ideal (solved loop)"), ("rac_afc_delayed", "delayed (one step)"),
+             ("rac_afc_measured", "measured (K_t i, eq 30 filtered)"))
+"""The AFC forms of RAC-AFC (eq 14): case prefix and column title."""
+FORM_LABEL = dict(AFC_FORMS)
+
+
+def _cell(r: CaseResult | None) -> str:
+    if r is None:
+        return "not run"
+    if not r.ok:
+        return r.status_text()
+    return fmt(_max_err(r) * 1e3)
+
+
+def afc_form_table(results: Mapping[str, CaseResult]) -> list[str]:
+    """RAC-AFC's max error per disturbance, a column per AFC form, RAC beside it."""
+    dists = [d for d in ("none", "constant", "harmonic_paper_scale", "harmonic")
+             if any(f"{c}_{d}" in results for c, _ in AFC_FORMS)]
+    if not dists:
+        return []
+    lines = ["## RAC-AFC by AFC form", "",
+             "Max position error max(|e_x|, |e_y|) [mm] of RAC-AFC with each AFC form "
+             "(docs/study.md), RAC alone for reference, and the ratio RAC / measured form "
+             "(the paper's ordering RAC >> RAC-AFC holds where it is large).", "",
+             "| disturbance | RAC | " + " | ".join(t for _, t in AFC_FORMS)
+             + " | RAC / measured |", "|---|---:|" + "---:|" * len(AFC_FORMS) + "---:|"]
+    from .cases import DISTURBANCES
+    for d in dists:
+        rac, meas = results.get(f"rac_{d}"), results.get(f"rac_afc_measured_{d}")
+        ratio = (_max_err(rac) / _max_err(meas)) if rac is not None and meas is not None \
+            and rac.ok and meas.ok else math.nan
+        lines.append(f"| {DISTURBANCES[d]} | {_cell(rac)} | "
+                     + " | ".join(_cell(results.get(f"{c}_{d}")) for c, _ in AFC_FORMS)
+                     + f" | {fmt_ratio(ratio)} |")
+    return lines
+
+
+def harmonic_scale_table(results: Mapping[str, CaseResult]) -> list[str]:
+    """Every controller under the 10^4 N m harmonic case and the paper-scale 0.24 N m one."""
+    ctrls = [c for c in CONTROLLERS if f"{c}_harmonic_paper_scale" in results
+             or f"{c}_harmonic" in results]
+    if not ctrls:
+        return []
+    lines = ["## Harmonic disturbance: 10^4 N m and the paper-scale 0.24 N m", "",
+             "Max position error max(|e_x|, |e_y|) [mm]. The paper quotes about 50 / 60 mm "
+             "for RAC under its harmonic disturbance, which fits an amplitude of about "
+             "0.24 N m (docs/study.md), not 10^4 N m.", "",
+             "| controller | 1e4 sin t, 1e4 cos t N m | 0.24 sin t, 0.24 cos t N m | paper |",
+             "|---|---:|---:|---|"]
+    for c in ctrls:
+        q = PAPER.get(f"{c}_harmonic")
+        lines.append(f"| {CONTROLLERS[c]} | {_cell(results.get(f'{c}_harmonic'))} | "
+                     f"{_cell(results.get(f'{c}_harmonic_paper_scale'))} | "
+                     f"{q.wording if q else '—'} |")
+    return lines
+
+
 def _max_err(r: CaseResult | None) -> float:
     if r is None:
         return math.nan
@@ -136,7 +193,7 @@ def step_table(steps: Mapping[str, CaseResult]) -> tuple[list[str], dict]:
                 continue
             slope = loglog_slope(list(pts), list(pts.values()))
             cells = [fmt(pts[h] * 1e3) if h in pts else "—" for h in hs]
-            lines.append(f"| {'ideal (solved loop)' if c == 'rac_afc' else 'delayed (one step)'} "
+            lines.append(f"| {FORM_LABEL.get(c, c)} "
                          f"| {d} | " + " | ".join(cells) + f" | {fmt(slope)} | {_scaling(slope, pts)} |")
     return lines, series
 
@@ -167,35 +224,50 @@ def draw_figures(out_dir: Path, results: Mapping[str, CaseResult],
                  series: dict | None) -> list[tuple[str, str]]:
     """(file name, caption) of every figure drawn."""
     out: list[tuple[str, str]] = []
+    def both(draw, name: str, caption: str, *args) -> None:
+        """The signed linear figure (as the paper's) and its log |e| companion."""
+        draw(*args, out_dir / name)
+        draw(*args, figures.log_path(out_dir / name), log=True)
+        out.append((name, caption))
+        out.append((figures.log_path(Path(name)).name, caption + ", |e| on log axes"))
+
     none = _group(results, "none")
     if none:
         zoom = _group(results, "none", ("afc", "rac_afc"))
-        figures.figure5(none, zoom, out_dir / "fig5_no_disturbance.png", "no disturbance")
-        out.append(("fig5_no_disturbance.png", "Figure 5: all controllers without disturbance"))
+        both(lambda p, log=False: figures.figure5(none, zoom, p, "no disturbance", log=log),
+             "fig5_no_disturbance.png", "Figure 5: all controllers without disturbance")
     const = _group(results, "constant")
     if const:
-        figures.figure_trajectory_xy(const, out_dir / "fig6_constant.png",
-                                     "constant disturbance 0.1 N m on both wheels")
-        out.append(("fig6_constant.png", "Figure 6: constant disturbance 0.1 N m"))
+        both(lambda p, log=False: figures.figure_trajectory_xy(
+            const, p, "constant disturbance 0.1 N m on both wheels", log=log),
+            "fig6_constant.png", "Figure 6: constant disturbance 0.1 N m")
     harm = _group(results, "harmonic", ("afc", "rac_afc", "rac"))
     if harm:
-        figures.figure_trajectory_xy(harm, out_dir / "fig7_harmonic.png",
-                                     "harmonic disturbance 1e4 sin t, 1e4 cos t N m")
-        out.append(("fig7_harmonic.png", "Figure 7: AFC and RAC-AFC under the harmonic "
-                                         "disturbance (RAC for reference)"))
+        both(lambda p, log=False: figures.figure_trajectory_xy(
+            harm, p, "harmonic disturbance 1e4 sin t, 1e4 cos t N m", log=log),
+            "fig7_harmonic.png", "Figure 7: AFC and RAC-AFC under the harmonic disturbance "
+                                 "(RAC for reference)")
+    paper_scale = _group(results, "harmonic_paper_scale",
+                         ("rac", "afc", "rac_afc", "rac_afc_measured"))
+    if paper_scale:
+        both(lambda p, log=False: figures.figure_trajectory_xy(
+            paper_scale, p, "harmonic disturbance 0.24 sin t, 0.24 cos t N m (paper scale)",
+            log=log), "fig7_harmonic_paper_scale.png",
+            "Figure 7 at the paper-scale amplitude 0.24 N m")
     fig8 = [results[n] for n in ("rac_afc_none", "rac_afc_harmonic2") if n in results]
     if fig8:
-        figures.figure_errors(fig8, out_dir / "fig8_rac_afc.png", "RAC-AFC")
-        out.append(("fig8_rac_afc.png", "Figure 8: RAC-AFC without and with the disturbance "
-                                        "1e4 cos t, 1e4 sin(t + pi/2) N m"))
+        both(lambda p, log=False: figures.figure_errors(fig8, p, "RAC-AFC", log=log),
+             "fig8_rac_afc.png", "Figure 8: RAC-AFC without and with the disturbance "
+                                 "1e4 cos t, 1e4 sin(t + pi/2) N m")
     others = [r for d in ("none", "constant", "harmonic")
-              for r in _group(results, d, ("rac_afc_kf", "rac_afc_delayed"))]
+              for r in _group(results, d, ("rac_afc_kf", "rac_afc_delayed",
+                                           "rac_afc_measured"))]
     if others:
-        figures.figure_errors(others, out_dir / "fig_kf_delayed.png",
-                              "RAC-AFC-KF and delayed AFC")
-        out.append(("fig_kf_delayed.png", "RAC-AFC-KF and RAC-AFC with the delayed AFC under "
-                                          "each disturbance (dashed: none, dotted: constant, "
-                                          "solid: harmonic)"))
+        both(lambda p, log=False: figures.figure_errors(
+            others, p, "RAC-AFC-KF, delayed and measured AFC", log=log),
+            "fig_kf_delayed.png", "RAC-AFC-KF and RAC-AFC with the delayed and the measured "
+                                  "AFC under each disturbance (dashed: none, dotted: constant, "
+                                  "solid: harmonic)")
     if series:
         figures.figure_steps(series, out_dir / "fig_afc_residual_vs_step.png")
         out.append(("fig_afc_residual_vs_step.png", "AFC residual against the step size"))
@@ -228,14 +300,19 @@ def roundabout_section(runs, results: Mapping[str, CaseResult]) -> list[str]:
                   f"per axis; the roundabout run's largest is {fmt(worst)} mm: the same order, "
                   "not set by the path (the error decomposition names its sources)."]
     for name, png, _ in runs:
-        lines += ["", f"![Figure 15: {name}]({png})", "", f"*Figure 15: map, planned path, "
-                  f"driven and KF paths of `{name}`.*"]
+        lines += ["", f"![Figure 15: {name}]({png})", "",
+                  f"*Figure 15: map, planned path, sensor path before the KF, KF path and "
+                  f"driven (AFC) path of `{name}`, with a zoom at the largest KF error.*"]
     return lines
 
 
 def write_report(out_dir: Path, results: Mapping[str, CaseResult],
                  steps: Mapping[str, CaseResult] | None = None, *, source: str = "",
-                 roundabout=()) -> Path:
+                 roundabout=(), extra: Mapping[str, list[str]] | None = None) -> Path:
+    """Write report.md (and the figures); ``extra``: sections by name (table3,
+    decomposition) and, with "numbers", ``numbers.md``: the tables docs/study.md includes
+    (``python -m wmr_study.numbers`` copies it there)."""
+    extra = dict(extra or {})
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     lines = ["# The paper's controller comparison, reproduced", ""]
@@ -256,13 +333,18 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
                   f"the {FULL_RUN:g} s path: their maxima are not comparable with the paper's."]
     lines += ["", "## Against the paper", ""]
     lines += comparison(results)
+    for section in (afc_form_table(results), harmonic_scale_table(results)):
+        if section:
+            lines += [""] + section
     series = None
     if steps:
         st, series = step_table(steps)
         stops = sorted({r.stop_time for r in steps.values()})
         lines += ["", "## AFC residual against the step size", "",
                   "Max position error max(|e_x|, |e_y|) in mm of RAC-AFC with each AFC form, "
-                  f"runs of {', '.join(f'{s:g}' for s in stops)} s. The delayed form feeds "
+                  f"runs of {', '.join(f'{s:g}' for s in stops)} s. The measured form "
+                  "(torque K_t i and eq 30's filtered encoder acceleration, both delayed by "
+                  "the filter) is set by its filter, not by h. The delayed form feeds "
                   "forward the previous step's estimate, so its residual is the change of the "
                   "disturbance (and of the Coriolis torques) over about one step: error ~ h. "
                   "The ideal form solves the loop to a tolerance relative to the loop's "
@@ -272,6 +354,9 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
         lines += st
     if roundabout:
         lines += [""] + roundabout_section(roundabout, results)
+    for name in ("decomposition", "table3"):
+        if extra.get(name):
+            lines += [""] + extra[name]
     figs = draw_figures(out_dir, results, series)
     if figs:
         lines += ["", "## Figures", ""]
@@ -285,6 +370,9 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
             lines.append(f"- `{n}`: `{_rel(t, out_dir)}`")
     path = out_dir / REPORT_NAME
     path.write_text("\n".join(lines).rstrip() + "\n", encoding="utf-8")
+    if "numbers" in extra:
+        from .numbers import NUMBERS_NAME, numbers_markdown
+        (out_dir / NUMBERS_NAME).write_text(numbers_markdown(lines), encoding="utf-8")
     return path
 
 

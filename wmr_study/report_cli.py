@@ -1,6 +1,8 @@
 """``cosim report``: run the paper's cases (or read their traces) and write the report.
 
-    cosim report                         # every case, 64 s each, plus the AFC step study
+    cosim report                         # every case, 64 s each, the AFC step study, Table 3
+                                         # sweeps, the error decomposition, numbers.md
+    cosim report --studies none          # the cases and the step study only
     cosim report --cases quick           # a subset, 10 s each (a minute on 2 cores)
     cosim report --cases rac_none,afc_none --stop-time 20 -o reports/two
     cosim report --from-traces reports/paper    # re-read traces/*.mcap, no runs
@@ -34,6 +36,10 @@ def register(subparsers) -> None:
                    help="worker processes (default 2)")
     p.add_argument("--roundabout", action="append", default=[], metavar="TRACE",
                    help="a roundabout run's trace: adds its Figure 15 and tracking errors")
+    p.add_argument("--studies", default="auto", metavar="auto|none|LIST",
+                   help="extra studies: table3 (KF xi, Monte Carlo sweeps), decomposition "
+                        "(error sources of RAC-AFC-KF), numbers (docs/study.md include); "
+                        "auto = all three with --cases all and fresh runs, none otherwise")
     p.add_argument("--from-traces", metavar="DIR",
                    help="read the cases' traces from DIR (or DIR/traces) instead of running")
     p.set_defaults(func=cmd_report)
@@ -92,13 +98,48 @@ def cmd_report(args) -> int:
         steps = {r.name: done[r.name] for r in step_study_runs()} if sel.step_study else {}
         note = ""
     rounds = [_roundabout(Path(t), out) for t in args.roundabout]
-    path = write_report(out, results, steps, source=note, roundabout=rounds)
+    studies = _studies(args.studies, args.cases, bool(args.from_traces))
+    extra = _run_studies(studies, out, args.jobs)
+    path = write_report(out, results, steps, source=note, roundabout=rounds, extra=extra)
     failed = [r for r in list(results.values()) + list(steps.values()) if r.status == "failed"]
     for r in failed:
         print(f"cosim report: {r.name}: {r.status_text()}", file=sys.stderr)
     print(f"wrote {path} ({len(results)} cases" +
           (f", {len(steps)} step-study runs" if steps else "") + ")")
     return 1 if failed else 0
+
+
+STUDIES = ("table3", "decomposition", "numbers")
+
+
+def _studies(spec: str, cases: str, from_traces: bool) -> tuple[str, ...]:
+    spec = (spec or "auto").strip()
+    if spec == "auto":
+        return STUDIES if (cases or "all").strip() == "all" and not from_traces else ()
+    if spec == "none":
+        return ()
+    names = tuple(n.strip() for n in spec.split(",") if n.strip())
+    bad = [n for n in names if n not in STUDIES]
+    if bad:
+        raise InputError(f"--studies: unknown study {bad[0]!r}; choose from auto, none, "
+                         + ", ".join(STUDIES))
+    return names
+
+
+def _run_studies(studies, out: Path, jobs: int) -> dict[str, list[str]]:
+    """The extra sections by name (each runs its own sweeps or runs)."""
+    extra: dict[str, list[str]] = {}
+    if "table3" in studies:
+        from .table3 import table3
+        print("  table 3 sweeps (kf_xi, kf_xi_noise) ...", file=sys.stderr, flush=True)
+        extra["table3"] = table3(out / "sweeps", jobs)
+    if "decomposition" in studies:
+        from .decomposition import decompose, decomposition_lines
+        print("  error decomposition runs ...", file=sys.stderr, flush=True)
+        extra["decomposition"] = decomposition_lines(decompose(workers=jobs))
+    if "numbers" in studies:
+        extra["numbers"] = []
+    return extra
 
 
 def _roundabout(trace: Path, out: Path) -> tuple[str, str, dict]:

@@ -20,6 +20,8 @@ metrics:
   kf_ref_mm: 1e3 * mean(hypot(ref.pose[0] - kf.pose[0], ref.pose[1] - kf.pose[1]))
   # the literal column: mean distance between the sensor path and the KF path [mm]
   sensor_kf_mm: 1e3 * mean(hypot(meas.z[0] - kf.pose[0], meas.z[1] - kf.pose[1]))
+  # the sensor path against the true pose [mm]
+  sensor_plant_mm: 1e3 * mean(hypot(plant.pose[0] - meas.z[0], plant.pose[1] - meas.z[1]))
   # estimation error: true pose against the estimate [mm]
   kf_plant_mm: 1e3 * mean(hypot(plant.pose[0] - kf.pose[0], plant.pose[1] - kf.pose[1]))
   # tracking: reference against the true pose [mm]

@@ -29,7 +29,7 @@ TOP = len(LAYERS) - 1  # modules not listed (added later) count as the top layer
 # What code outside the engine may import from it.
 BLOCK_FACING = {"cosim", "cosim.block", "cosim.errors", "cosim.testing", "cosim.foxglove",
                 "cosim.recording"}
-STUDY_FACING = {"cosim", "cosim.recording"}
+STUDY_FACING = {"cosim", "cosim.recording", "cosim.sweep"}
 
 # Standard-library names documented as public despite the underscore.
 PUBLIC_UNDERSCORE = {("os", "_exit"), ("sys", "_getframe")}

@@ -3,7 +3,7 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-PUBLIC_ENGINE = {"cosim", "cosim.recording"}
+PUBLIC_ENGINE = {"cosim", "cosim.recording", "cosim.sweep"}
 
 
 def _imports(folder: Path):
