@@ -60,6 +60,13 @@ def main() -> int:
     if have_dask:
         dask1 = timed(sweep, tmp / "d1", 1, "local")
         dask2 = timed(sweep, tmp / "d2", 2, "local")
+        running = {}
+        for n in (1, 2):  # an existing cluster (as `dask scheduler` + workers would be)
+            from distributed import LocalCluster
+            with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                              dashboard_address=None) as cluster:
+                timed(sweep, tmp / f"w{n}", n, cluster.scheduler_address)  # warm the workers
+                running[n] = timed(sweep, tmp / f"e{n}", n, cluster.scheduler_address)
     per_run = local1 / RUNS
     print(f"{RUNS} runs of {DIAGRAM.name} (1 s simulated, h = {STEP * 1e3:g} ms); bare cosim.run "
           f"{bare_s * 1e3:.0f} ms")
@@ -69,6 +76,9 @@ def main() -> int:
         print(f"Dask LocalCluster (incl. cluster start): 1 worker {dask1:.2f} s, 2 workers "
               f"{dask2:.2f} s -> speed-up {dask1 / dask2:.2f}x")
         print(f"Dask / local pool: 1 worker {dask1 / local1:.2f}, 2 workers {dask2 / local2:.2f}")
+        print(f"existing Dask cluster (workers already running): 1 worker {running[1]:.2f} s, "
+              f"2 workers {running[2]:.2f} s -> speed-up {running[1] / running[2]:.2f}x; "
+              f"/ local pool: {running[1] / local1:.2f}, {running[2] / local2:.2f}")
     else:
         print("Dask: not installed (pip install 'wmr-cosim[dask]')")
     print(f"per-run overhead (1 worker): {(per_run - bare_s) * 1e3:.0f} ms = "
