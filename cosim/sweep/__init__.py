@@ -26,6 +26,8 @@ from .worker import Task
 __all__ = ["SweepSpec", "SweepResult", "Run", "load_sweep", "check_against_diagram",
            "plan_runs", "run_sweep", "summarize", "read_rows", "sweep_schema"]
 
+WRITE_EVERY_S = 0.5   # results.csv is rewritten (atomically) at most this often while running
+
 
 @dataclass
 class SweepResult:
@@ -98,7 +100,7 @@ def run_sweep(sweep: str | os.PathLike | SweepSpec, out: str | os.PathLike, *,
             result.ran += 1
             if bar is not None:
                 bar.update(1)
-            if time.monotonic() - last_write > 1.0:
+            if time.monotonic() - last_write > WRITE_EVERY_S:
                 write_rows(table, cols, rows.values())
                 last_write = time.monotonic()
     except KeyboardInterrupt:

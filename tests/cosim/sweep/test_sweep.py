@@ -158,3 +158,52 @@ def test_shipped_sweeps_validate():
         from cosim.sweep import prepare
         spec, runs = prepare(p)
         assert runs and spec.metrics
+
+
+def test_ctrl_c_keeps_finished_rows_and_resume_completes(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    p = _sweep(tmp_path, BODY + "set: {simulation.stop_time: 0.5}\nrepeat: 80\nseed: 1\n"
+               "metrics: {m: max(gain.y), last: final(noise.y)}\n")
+    out = tmp_path / "out"
+    table = out / "results.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(p), "--workers", "2",
+                             "-q", "-o", str(out)], cwd=tmp_path, start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen: list[dict] = []
+    deadline = time.monotonic() + 30
+    while not seen and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+        if table.is_file():
+            seen = read_rows(table)
+    assert seen and proc.poll() is None, "the sweep ended before it could be interrupted"
+    os.killpg(proc.pid, signal.SIGINT)          # as Ctrl-C in a terminal: the whole group
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert "interrupted; the finished rows are kept" in err
+    kept = read_rows(table)
+    assert 0 < len(kept) < 80
+    by_run = {r["run"]: r for r in _table(kept)}
+    assert all(by_run.get(r["run"]) == r for r in _table(seen))  # rows seen before: all kept
+    assert all(r["status"] == "ok" and r["error"] == "" and float(r["wall_s"]) > 0
+               and r["m"] not in ("", "nan") for r in kept)
+    res = run_sweep(p, out, workers=2, resume=True)
+    assert (res.skipped, res.ran) == (len(kept), 80 - len(kept))
+    full = run_sweep(p, tmp_path / "full", workers=1)
+    assert _table(read_rows(table)) == _table(full.rows)
+    assert [int(r["run"]) for r in read_rows(table)] == list(range(80))
+
+
+def test_a_worker_killed_mid_run_is_reported_and_the_sweep_finishes(tmp_path, capsys):
+    p = tmp_path / "k.yaml"
+    p.write_text(f"diagram: {DATA / 'killer.yaml'}\n"
+                 "grid: {kill.kill: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]}\n"
+                 "metrics: {peak: max(gain.y)}\n", encoding="utf-8")
+    assert main(["sweep", str(p), "--workers", "2", "-q", "-o", str(tmp_path / "out")]) == 1
+    rows = read_rows(tmp_path / "out" / "results.csv")
+    assert [r["status"] for r in rows] == ["ok", "ok", "died", "ok", "ok", "ok"]
+    assert "worker process died" in rows[2]["error"] and rows[2]["peak"] == "nan"
+    assert all(r["peak"] == "2.0" for i, r in enumerate(rows) if i != 2)
+    assert "run 2 died" in capsys.readouterr().err
