@@ -84,7 +84,59 @@ def main() -> int:
     print(f"per-run overhead (1 worker): {(per_run - bare_s) * 1e3:.0f} ms = "
           f"{(per_run - bare_s) / bare_s:.2f} of the bare run ({per_run * 1e3:.0f} ms per "
           "sweep run)")
+    fmu_overhead()
     return 0
+
+
+FMU_DIAGRAM = ROOT / "diagrams" / "fmu" / "rac_afc_harmonic_motor_fmu.yaml"
+
+
+def fmu_overhead(n: int = 8) -> None:
+    """Per-run cost of the FMU in a warm worker process: the sweep run's wall (median of n)
+    with the FMU kept unpacked (as workers do) and with it unpacked for each run, against a
+    bare cosim.run of the checked model; and the FMU load (fmpy: dlopen + symbol lookup)."""
+    from cosim.sweep import worker
+    sets = ("simulation.stop_time=0.5",)
+    task = worker.Task(0, str(FMU_DIAGRAM), sets, ())
+    worker.run_task(task)                        # builds the FMU once
+    real_keep = worker._keep_fmus_unpacked
+
+    def walls():
+        return statistics.median(worker.run_task(task).wall for _ in range(n))
+    worker._keep_fmus_unpacked = lambda spec: None
+    unpack_each = walls()
+    worker._keep_fmus_unpacked = real_keep
+    kept = walls()
+    bare = []
+    for _ in range(n):
+        m = cosim.check(cosim.load(FMU_DIAGRAM, list(sets)))
+        t0 = time.perf_counter()
+        cosim.run(m)
+        bare.append(time.perf_counter() - t0)
+    bare_s = statistics.median(bare)
+    from cosim.fmu import unpack
+    from cosim.fmu.build import ensure_built
+    fmu = ensure_built(ROOT / "fmus" / "dc_motor", "2.0")
+    load = []
+    folder = unpack.acquire(fmu)
+    try:
+        from fmpy.fmi2 import FMU2Slave
+        from fmpy import read_model_description
+        md = read_model_description(str(fmu))
+        for _ in range(n):
+            t0 = time.perf_counter()
+            f = FMU2Slave(guid=md.guid, modelIdentifier=md.coSimulation.modelIdentifier,
+                          unzipDirectory=str(folder), instanceName="bench")
+            f.instantiate()
+            f.freeInstance()
+            load.append(time.perf_counter() - t0)
+    finally:
+        unpack.release(folder)
+    print(f"FMU diagram {FMU_DIAGRAM.name} (0.5 s simulated), warm worker, median of {n}: "
+          f"sweep run {kept * 1e3:.0f} ms with the FMU kept unpacked, {unpack_each * 1e3:.0f} ms "
+          f"unpacking it each run; bare cosim.run {bare_s * 1e3:.0f} ms -> overhead "
+          f"{(kept - bare_s) / kept:.2f} of the sweep run; FMU load+instantiate+free (dlopen) "
+          f"{statistics.median(load) * 1e3:.1f} ms = {statistics.median(load) / kept:.3f} of it")
 
 
 if __name__ == "__main__":

@@ -4,9 +4,10 @@ Only the public API runs and reads diagrams (``cosim.load``, ``cosim.run``,
 ``cosim.recording.read_signals``). A :class:`Bundle` carries the diagram, the files it
 extends and the files its blocks name (FMUs, maps) to a worker on another machine; the
 worker writes it once into a temporary folder, keeping the relative layout, and runs the
-diagram from there. FMUs are unpacked once per worker process and stay unpacked for its
-later runs (the worker holds a reference to the unpacked folder); each run still loads the
-FMU's binary and instantiates a fresh component, because a run is a fresh ``cosim.run``.
+diagram from there. FMUs (files, or the FMU built from an FMU source folder) are unpacked
+once per worker process and stay unpacked for its later runs (the worker holds a reference
+to the unpacked folder); each run still loads the FMU's binary and instantiates a fresh
+component, because a run is a fresh ``cosim.run``.
 """
 from __future__ import annotations
 
@@ -111,23 +112,32 @@ def materialize(bundle: Bundle) -> Path:
 
 
 def _keep_fmus_unpacked(spec) -> None:
-    """Hold one reference per FMU file so its unpacked folder outlives each run."""
+    """Hold one reference per FMU file (or the FMU built from an FMU source folder) so its
+    unpacked folder outlives each run."""
     try:
+        from cosim.fmu.build import ensure_built, is_source_folder
         from cosim.fmu.unpack import acquire
     except ImportError:
         return
     folders = {Path(f).parent for f in spec.texts}
     for bs in spec.blocks.values():
+        version = str(bs.params.get("fmi_version", "auto")).strip()
+        version = {"2": "2.0", "3": "3.0"}.get(version, version)
         for value in bs.params.values():
-            if isinstance(value, str) and value.endswith(".fmu"):
-                for d in folders:
-                    p = (d / value).resolve()
-                    if p.is_file() and str(p) not in _kept_fmus:
-                        try:
-                            acquire(p)
-                        except cosim.CosimError:
-                            continue
+            if not isinstance(value, str) or not value or len(value) > 4096:
+                continue
+            for d in folders:
+                p = (d / value).resolve()
+                try:
+                    if p.is_dir() and is_source_folder(p):
+                        p = ensure_built(p, None if version == "auto" else version)
+                    elif not (p.is_file() and p.suffix == ".fmu"):
+                        continue
+                    if str(p) not in _kept_fmus:
+                        acquire(p)
                         _kept_fmus.add(str(p))
+                except Exception:  # noqa: BLE001 - the run itself reports a bad FMU
+                    continue
 
 
 def _line(exc: BaseException) -> str:
