@@ -93,20 +93,13 @@ FMU_DIAGRAM = ROOT / "diagrams" / "fmu" / "rac_afc_harmonic_motor_fmu.yaml"
 
 def fmu_overhead(n: int = 8) -> None:
     """Per-run cost of the FMU in a warm worker process: the sweep run's wall (median of n)
-    with the FMU kept unpacked (as workers do) and with it unpacked for each run, against a
+    with the FMU kept unpacked (as workers do), against a
     bare cosim.run of the checked model; and the FMU load (fmpy: dlopen + symbol lookup)."""
     from cosim.sweep import worker
     sets = ("simulation.stop_time=0.5",)
     task = worker.Task(0, str(FMU_DIAGRAM), sets, ())
     worker.run_task(task)                        # builds the FMU once
-    real_keep = worker._keep_fmus_unpacked
-
-    def walls():
-        return statistics.median(worker.run_task(task).wall for _ in range(n))
-    worker._keep_fmus_unpacked = lambda spec: None
-    unpack_each = walls()
-    worker._keep_fmus_unpacked = real_keep
-    kept = walls()
+    kept = statistics.median(worker.run_task(task).wall for _ in range(n))
     bare = []
     for _ in range(n):
         m = cosim.check(cosim.load(FMU_DIAGRAM, list(sets)))
@@ -133,8 +126,7 @@ def fmu_overhead(n: int = 8) -> None:
     finally:
         unpack.release(folder)
     print(f"FMU diagram {FMU_DIAGRAM.name} (0.5 s simulated), warm worker, median of {n}: "
-          f"sweep run {kept * 1e3:.0f} ms with the FMU kept unpacked, {unpack_each * 1e3:.0f} ms "
-          f"unpacking it each run; bare cosim.run {bare_s * 1e3:.0f} ms -> overhead "
+          f"sweep run {kept * 1e3:.0f} ms with the FMU kept unpacked; bare cosim.run {bare_s * 1e3:.0f} ms -> overhead "
           f"{(kept - bare_s) / kept:.2f} of the sweep run; FMU load+instantiate+free (dlopen) "
           f"{statistics.median(load) * 1e3:.1f} ms = {statistics.median(load) / kept:.3f} of it")
 

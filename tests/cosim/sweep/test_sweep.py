@@ -119,6 +119,8 @@ BAD = [
     ("grid: {gain.k: []}\n", "s.yaml:2:16", "non-empty list"),
     ("samples: {n: 2, params: {gain.k: {uniform: [2, 1]}}}\n", "s.yaml:2:44", "low < high"),
     ("samples: {n: 2, params: {gain.k: {normal: [1]}}}\n", "s.yaml:2:43", "two numbers"),
+    ("samples: {n: 2, params: {gain.k: {loguniform: [0, 1]}}}\n", "s.yaml:2:47", "0 < low"),
+    ("samples: {n: 2, params: {gain.k: {choice: []}}}\n", "s.yaml:2:43", "non-empty list"),
     ("samples: {n: 2, params: {gain.k: {gamma: [1, 2]}}}\n", "s.yaml:2:34", "one distribution"),
     ("metrics: {m: max(nosuch.y)}\n", "s.yaml:2:14", "no block named"),
     ("metrics: {m: max(add.y)}\n", "s.yaml:2:14", "not recorded"),
