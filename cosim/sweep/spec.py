@@ -254,7 +254,7 @@ def _samples(s, spec: SweepSpec, P: _P) -> None:
             continue
         spec.distributions[k] = Distribution(kind, tuple(args))
         spec.where[k] = P.key(*path)
-    if spec.distributions and not spec.samples:
+    if spec.distributions and "n" not in s:   # a bad n is reported where it stands
         P.add("samples.n is missing", P.at("samples"), "e.g. n: 10")
 
 

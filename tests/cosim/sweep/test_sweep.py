@@ -122,6 +122,7 @@ BAD = [
     ("samples: {n: 2, params: {gain.k: {loguniform: [0, 1]}}}\n", "s.yaml:2:47", "0 < low"),
     ("samples: {n: 2, params: {gain.k: {choice: []}}}\n", "s.yaml:2:43", "non-empty list"),
     ("samples: {n: 2, params: {gain.k: {gamma: [1, 2]}}}\n", "s.yaml:2:34", "one distribution"),
+    ("samples: {n: 0, params: {gain.k: {uniform: [1, 2]}}}\n", "s.yaml:2:14", "samples.n must be"),
     ("metrics: {m: max(nosuch.y)}\n", "s.yaml:2:14", "no block named"),
     ("metrics: {m: max(add.y)}\n", "s.yaml:2:14", "not recorded"),
     ("metrics: {m: maxx(gain.y)}\n", "s.yaml:2:14", "unknown function"),
