@@ -20,11 +20,8 @@ import sys
 import tempfile
 import time
 
-from cosim.block import Block, Param, Port
-from cosim.diagram import loads
-from cosim.elaborate import elaborate
-from cosim.master import Simulation
-from cosim.registry import Registry, default_registry
+import cosim
+from cosim import Block, Param, Port, Registry, Simulation
 
 R, W, L, K = 2.0, 0.5, 0.2, 3.0
 FAST = True  # the bench's own blocks use the contract's fast style (closures); see main()
@@ -150,7 +147,7 @@ record: {{signals: all}}
 
 
 def registry() -> Registry:
-    return default_registry().extended({"tracker": Tracker, "unicycle": Unicycle})
+    return cosim.default_registry().extended({"tracker": Tracker, "unicycle": Unicycle})
 
 
 CLOCK = time.process_time  # CPU time of this process: less disturbed by other load than wall time
@@ -193,12 +190,11 @@ def hand_loop(n: int, h: float) -> list[float]:
 
 
 def engine_run(stop: float, trace: str | None = None):
-    from cosim.runner import run_diagram
-    model = elaborate(loads(DIAGRAM, "engine-overhead.yaml", [f"simulation.stop_time={stop}"]),
-                      registry())
+    model = cosim.check(cosim.loads(DIAGRAM, "engine-overhead.yaml",
+                                    [f"simulation.stop_time={stop}"]), registry=registry())
     if trace:  # wall time: the trace writer works in a second process
         t0, c0 = time.perf_counter(), CLOCK()
-        summary = run_diagram(model, trace)
+        summary = cosim.run(model, trace)
         summary.main_cpu = CLOCK() - c0
         return time.perf_counter() - t0, summary, model
     sim = Simulation(model)
@@ -252,8 +248,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as d:
         t_rec, summary, _ = engine_run(stop, os.path.join(d, "bench.mcap"))
         size = os.path.getsize(os.path.join(d, "bench.mcap"))
-    model = elaborate(loads(DIAGRAM, "engine-overhead.yaml", [f"simulation.stop_time={stop}"]),
-                      registry())
+    model = cosim.check(cosim.loads(DIAGRAM, "engine-overhead.yaml",
+                                    [f"simulation.stop_time={stop}"]), registry=registry())
     sim = Simulation(model)
     t0, c0 = time.perf_counter(), CLOCK()
     sim.run()

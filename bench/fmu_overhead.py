@@ -116,11 +116,10 @@ connections: [cmd.y -> motor.command, speed.y -> motor.omega]
 
 def run_master(fmu: Path, steps: int, h: float) -> float:
     """The motor FMU alone in a diagram run by the master (sources included)."""
-    from cosim.diagram import loads
-    from cosim.elaborate import elaborate
-    from cosim.master import Simulation
-    sim = Simulation(elaborate(loads(MOTOR_ALONE % {"stop": steps * h, "fmu": str(fmu)},
-                                     "motor.yaml")))
+    import cosim
+    sim = cosim.Simulation(cosim.check(cosim.loads(MOTOR_ALONE % {"stop": steps * h,
+                                                                   "fmu": str(fmu)},
+                                                   "motor.yaml")))
     t0 = time.perf_counter()
     sim.run()
     return time.perf_counter() - t0
@@ -128,12 +127,10 @@ def run_master(fmu: Path, steps: int, h: float) -> float:
 
 def run_study(motor: str, stop: float) -> float:
     """The full RAC-AFC-KF diagram with the Python motor or the motor FMU."""
-    from cosim.diagram import load
-    from cosim.elaborate import elaborate
-    from cosim.master import Simulation
+    import cosim
     path = (ROOT / "diagrams" / "fmu" / "rac_afc_kf_constant_motor_fmu.yaml" if motor == "fmu"
             else ROOT / "diagrams" / "paper" / "rac_afc_kf_constant.yaml")
-    sim = Simulation(elaborate(load(path, [f"simulation.stop_time={stop}"])))
+    sim = cosim.Simulation(cosim.check(cosim.load(path, [f"simulation.stop_time={stop}"])))
     t0 = time.perf_counter()
     sim.run()
     return time.perf_counter() - t0

@@ -19,10 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.diagram import load
-from cosim.elaborate import elaborate
-from cosim.instance import make_context
-from cosim.master import Simulation
+import cosim
+from cosim import Simulation
+from cosim.instance import make_context  # the hand loop seeds its blocks exactly as the engine does
 
 ROOT = Path(__file__).resolve().parents[1]
 DIAGRAM = ROOT / "diagrams" / "paper" / "rac_afc_kf_constant.yaml"
@@ -44,7 +43,7 @@ WIRES = [  # (src block, src port, dst block, dst port): the diagram's connectio
 
 def hand_blocks(stop: float):
     """The diagram's blocks (parameters from the YAML), bound by hand."""
-    model = elaborate(load(DIAGRAM, [f"simulation.stop_time={stop}"]))
+    model = cosim.check(cosim.load(DIAGRAM, [f"simulation.stop_time={stop}"]))
     sim = model.spec.simulation
     B = {n: node.block for n, node in model.nodes.items()}
     for n, node in model.nodes.items():
@@ -140,7 +139,7 @@ def hand_loop(stop: float) -> tuple[float, list]:
 
 
 def engine(stop: float, extra=()) -> tuple[float, list]:
-    model = elaborate(load(DIAGRAM, [f"simulation.stop_time={stop}", *extra]))
+    model = cosim.check(cosim.load(DIAGRAM, [f"simulation.stop_time={stop}", *extra]))
     sim = Simulation(model)
     t0 = time.perf_counter()
     sim.run()
@@ -152,11 +151,11 @@ FADING = ["kf.covariance=fading_memory"]   # today's eq 35 form before issue 12
 
 def block_costs(extra=()) -> list[tuple[str, float]]:
     """us per call of each robot block's per-step methods, at a state reached by a short run."""
-    model = elaborate(load(DIAGRAM, ["simulation.stop_time=2", *extra]))
+    model = cosim.check(cosim.load(DIAGRAM, ["simulation.stop_time=2", *extra]))
     sim = Simulation(model)
     sim.run()
     blk = {n: node.block for n, node in model.nodes.items()}
-    fz = elaborate(load(ROOT / "diagrams" / "roundabout_rac_afc_kf.yaml",
+    fz = cosim.check(cosim.load(ROOT / "diagrams" / "roundabout_rac_afc_kf.yaml",
                         ["simulation.stop_time=0.01"])) \
         if (ROOT / "diagrams" / "roundabout_rac_afc_kf.yaml").exists() else None
     rows = []
@@ -169,7 +168,7 @@ def block_costs(extra=()) -> list[tuple[str, float]]:
     cost("afc output", lambda: blk["afc"].output(1.0))
     cost("kf update", lambda: blk["kf"].update(1.0), 2000)
     cost("kf output", lambda: blk["kf"].output(1.0))
-    fm = elaborate(load(DIAGRAM, ["simulation.stop_time=2", *FADING]))
+    fm = cosim.check(cosim.load(DIAGRAM, ["simulation.stop_time=2", *FADING]))
     Simulation(fm).run()
     kf_fm = fm.nodes["kf"].block
     cost("kf update (fading_memory)", lambda: kf_fm.update(1.0), 2000)

@@ -16,6 +16,7 @@ _LAZY = {
     "check": "api", "load": "api", "loads": "api", "run": "api",
     "DiagramSpec": "diagram", "Model": "model",
     "RunResult": "master", "Simulation": "master", "RunSummary": "runner",
+    "Registry": "registry", "default_registry": "registry",
 }
 
 
@@ -37,6 +38,7 @@ __all__ = [
     "__version__",
     "load", "loads", "check", "run",
     "Simulation", "RunResult", "RunSummary", "DiagramSpec", "Model",
+    "Registry", "default_registry",
     "Block", "Port", "Param", "RunContext", "CONTINUOUS", "BASE", "INHERIT", "REQUIRED",
     "CosimError", "InputError", "DiagramError", "ParameterError", "TraceError", "BuildError",
     "BlockError", "RunError", "FmiCallError", "Location", "Problem",
