@@ -47,11 +47,13 @@ class FmuBlock(ModelExchangeEvents, Block):
     (kind cs): discrete block (base step or ``period``); output(t) sets the inputs and gets
     the outputs, update(t) calls doStep(t, period). Model exchange (kind me): continuous
     block with the FMU's continuous states, integrated by the engine's solver;
-    derivatives(t) returns getDerivatives; update(t) (once per major step) calls
-    completedIntegratorStep and handles time events, state events (sign change of an event
-    indicator, located by bisection on the linear state interpolation and logged) and
-    changed discrete inputs. Input elements no connection drives are never written (the
-    FMU keeps its start values; a ``start:`` for them is written in initialization mode).
+    derivatives(t) returns getDerivatives; the major output(t) (told from the solver-stage
+    ones, see events.py) calls completedIntegratorStep and handles, before reading the
+    outputs, time events, state events (sign change of an event indicator, located inside
+    the step by the Illinois method on a re-run of the step with the engine's method, to
+    ``event_tolerance``, and handled there) and changed discrete inputs. Input elements
+    no connection drives are never written (the FMU keeps its start values; a ``start:``
+    for them is written in initialization mode).
     After Discard/Error/Fatal only the calls FMI allows are made (see api.py). See
     docs/fmu.md.
 
@@ -89,6 +91,9 @@ class FmuBlock(ModelExchangeEvents, Block):
         Param("set_mode", kind="choice", default="multi", choices=("multi", "per_variable"),
               doc="multi = one fmiSet call per type; per_variable = one value reference "
                   "per call (for FMUs that mishandle multi-value calls)"),
+        Param("event_tolerance", kind="float", default=1e-9, unit="s", low=0.0,
+              doc="model exchange: width of the time bracket to which a state event is "
+                  "located inside the step (Illinois method)"),
     )
 
     # ---- before the run ---------------------------------------------------------------
@@ -355,6 +360,7 @@ class FmuBlock(ModelExchangeEvents, Block):
             self._push_out = self._exchange(self._parts([m for m in cont if m.feedthrough],
                                                         driven), False, per)
             self._push_der = self._exchange(self._parts(cont, driven), False, per)
+            self._cont = cont
             self._disc = [m for m in ins if m.discrete]
             self._push_disc = self._exchange(self._parts(self._disc, driven), False, per)
             self._disc_last = [list(getattr(self, m.name)) for m in self._disc]
@@ -467,6 +473,13 @@ class FmuBlock(ModelExchangeEvents, Block):
                 self._pull(t)
             return
         if self._me:
+            if self._is_major(t):
+                self._me_major(t)                # events of the step and at t (events.py)
+                if self._ended:
+                    return
+            elif not self._in_step and self._disc_changed():
+                self._set_point(t, self.x)       # same major point, a discrete input changed
+                self._event(t, ["discrete input changed"])
             self._tv.value = t
             self._set_time(self._cv, self._tv)
             xb = self._xbuf
@@ -524,6 +537,8 @@ class FmuBlock(ModelExchangeEvents, Block):
             self._bind_inputs()
         if self._ended:
             return [0.0] * self._nx
+        if self._in_step:
+            self._stage_seen(t)
         cv = self._cv
         self._tv.value = t
         self._set_time(cv, self._tv)

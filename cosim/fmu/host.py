@@ -274,6 +274,8 @@ class Host:
         self._send(b"o", t)
         self._wait(b"o", t)
         self._read_outputs()
+        if self.me:                       # the major output handles events: new states
+            self.block.x[:] = self.buf[self.xa:self.da]
         if self.stopping is not None:
             self._stop(t)
 

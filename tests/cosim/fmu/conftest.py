@@ -2,7 +2,8 @@
 
 - ``motor``: a copy of fmus/dc_motor built into <tmp>/dc_motor/build (FMI 2.0 and 3.0);
 - ``probe``: tests/cosim/fmu/probe (a small test model with events, Integer/Boolean ports and
-  requested failures) built with the generic wrappers of fmus/dc_motor/sources;
+  requested failures) built with the generic wrappers of fmus/common;
+- ``ball``: tests/cosim/fmu/ball (a bouncing ball: state events in model exchange), alike;
 - ``vendor``: the motor C code under other variable names (motorR.tau, ...), FMI 2.0;
 - ``pyfmu``: FMUs of a second exporter, pythonfmu, from tests/cosim/fmu/pyfmu/*.py (skipped
   with the reason where pythonfmu is missing or its FMUs cannot run here).
@@ -34,18 +35,30 @@ def motor(tmp_path_factory) -> SimpleNamespace:
     return SimpleNamespace(folder=folder, fmu2=fmu2, fmu3=fmu3)
 
 
-@pytest.fixture(scope="session")
-def probe(tmp_path_factory) -> SimpleNamespace:
-    folder = tmp_path_factory.mktemp("probe") / "probe"
+def build_test_fmu(tmp: Path, src: Path, model: str) -> SimpleNamespace:
+    """A test model's folder (modelDescription*.xml, <model>.c, buildDescription.xml) with
+    the generic wrappers of fmus/common, built into FMI 2.0 and 3.0 FMUs under ``tmp``."""
+    folder = tmp / model
     (folder / "sources").mkdir(parents=True)
     for name in ("modelDescription.xml", "modelDescription.fmi3.xml"):
-        shutil.copyfile(PROBE_SRC / name, folder / name)
-    for name in ("probe.c", "buildDescription.xml"):
-        shutil.copyfile(PROBE_SRC / name, folder / "sources" / name)
+        shutil.copyfile(src / name, folder / name)
+    for name in (f"{model}.c", "buildDescription.xml"):
+        shutil.copyfile(src / name, folder / "sources" / name)
     for name in WRAPPERS:
         shutil.copyfile(COMMON_SRC / name, folder / "sources" / name)
     fmu2, fmu3 = build(folder)
     return SimpleNamespace(folder=folder, fmu2=fmu2, fmu3=fmu3)
+
+
+@pytest.fixture(scope="session")
+def probe(tmp_path_factory) -> SimpleNamespace:
+    return build_test_fmu(tmp_path_factory.mktemp("probe"), PROBE_SRC, "probe")
+
+
+@pytest.fixture(scope="session")
+def ball(tmp_path_factory) -> SimpleNamespace:
+    """tests/cosim/fmu/ball: a bouncing ball with a state event (model exchange tests)."""
+    return build_test_fmu(tmp_path_factory.mktemp("ball"), PROBE_SRC.parent / "ball", "ball")
 
 
 @pytest.fixture(scope="session")

@@ -216,9 +216,9 @@ def test_probe_me_state_event_located_logged_and_handled(make, probe, which):
     me_run(b, h, 200)                               # x = t, crossing at 0.5 inside [0.498, 0.501]
     events = [m for lvl, m in b._logged if lvl == "info" and "state event" in m]
     assert len(events) == 1 and "crossed zero at t=0.5 s" in events[0]
-    assert "[0.498, 0.501]" in events[0] and "handled at t=0.501 s" in events[0]
+    assert "[0.498, 0.501]" in events[0] and "handled there" in events[0]
     assert b.events == [1.0]
-    assert b.x[0] == pytest.approx(0.6 - 0.501, abs=1e-9)   # reset to 0 at 0.501, then x' = 1
+    assert b.x[0] == pytest.approx(0.6 - 0.5, abs=1e-8)     # reset to 0 at 0.5, then x' = 1
 
 
 @pytest.mark.parametrize("which", ["fmu2", "fmu3"])
@@ -253,6 +253,6 @@ def test_block_class_declares_params_with_docs():
     names = [p.name for p in FmuBlock.params]
     assert names == ["path", "kind", "fmi_version", "start", "ports", "feedthrough",
                      "elements", "optional", "instance_name", "period", "log", "isolate", "timeout",
-                     "set_mode"]
+                     "set_mode", "event_tolerance"]
     assert all(p.doc for p in FmuBlock.params)
     assert FmuBlock.type_name == "fmu"
