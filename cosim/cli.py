@@ -262,8 +262,8 @@ def _sets(overrides: list[str], stop_time: float | None) -> list[str]:
 
 def cmd_run(args) -> int:
     from .runner import run_diagram
-    if args.isolate_fmus:
-        os.environ["COSIM_FMU_ISOLATION"] = "process"   # cosim.fmu.block.ISOLATE_ENV
+    if args.isolate_fmus:   # the same as the diagram's simulation.fmu_isolation: process
+        args.set = [*args.set, "simulation.fmu_isolation=process"]
     model = _load_model(args.diagram, args.set, args.stop_time, args.no_modules)
     out = None if args.no_record else (args.output or str(Path("traces") /
                                                           f"{Path(args.diagram).stem}.mcap"))

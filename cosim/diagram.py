@@ -25,7 +25,8 @@ from .yamlsrc import KEY, Marks, load_file, load_text
 
 TOP_KEYS = ("name", "description", "extends", "modules", "simulation", "parameters", "blocks",
             "connections", "record")
-SIM_KEYS = ("step", "stop_time", "solver", "seed", "algebraic_loops")
+SIM_KEYS = ("step", "stop_time", "solver", "seed", "algebraic_loops", "fmu_isolation")
+FMU_ISOLATION = ("none", "process")
 LOOP_KEYS = ("mode", "method", "tolerance", "max_iterations", "allow")
 LOOP_METHODS = ("newton", "anderson")
 BLOCK_KEYS = ("type", "params", "sample_time", "doc")
@@ -100,6 +101,7 @@ class SimulationSpec:
     solver: str = "rk4"
     seed: int = 0
     loops: LoopPolicy = field(default_factory=LoopPolicy)
+    fmu_isolation: str | None = None  # the default of every fmu block's isolate: auto
 
 
 @dataclass
@@ -519,6 +521,15 @@ def _parse_simulation(s, W, P) -> SimulationSpec:
             if v < 0:
                 P.append(Problem("seed must be >= 0", W("simulation", "seed")))
             out.seed = int(v)
+    if "fmu_isolation" in s:
+        v = s["fmu_isolation"]
+        if v not in FMU_ISOLATION:
+            P.append(Problem(f"fmu_isolation must be one of {', '.join(FMU_ISOLATION)}, got {v!r}",
+                             W("simulation", "fmu_isolation"),
+                             hint="process runs every fmu block with isolate: auto in its own "
+                                  "process"))
+        else:
+            out.fmu_isolation = v
     if "algebraic_loops" in s:
         out.loops = _parse_loops(s["algebraic_loops"], W, P)
     return out

@@ -122,7 +122,7 @@ def param_by_name(cls: type[Block]) -> dict[str, Param]:
 
 
 def make_context(step: float, period: float, stop_time: float, seed: int, name: str,
-                 log=None, publish=None, stop=None) -> RunContext:
+                 log=None, publish=None, stop=None, extra: dict | None = None) -> RunContext:
     return RunContext(step=step, period=period, stop_time=stop_time,
                       rng=block_rng(seed, name), log=log, publish=publish,
-                      extra={"start_time": 0.0}, stop=stop)
+                      extra={"start_time": 0.0, **(extra or {})}, stop=stop)

@@ -133,7 +133,8 @@ class Simulation:
             done.append(node)
             ctx = make_context(self.h, self.h * node.period, stop, sim.seed, node.name,
                                log=self._log(node.name), publish=self._publish(node.name),
-                               stop=self._stopper(node.name))
+                               stop=self._stopper(node.name),
+                               extra={"fmu_isolation": sim.fmu_isolation})
             try:
                 node.block.initialize(ctx)
             except CosimError:

@@ -145,3 +145,15 @@ def test_isolate_fmus_option_of_cosim_run(tmp_path, probe):
         "isolate: process", "isolate: auto")
     proc, _ = run_cli(tmp_path, text, "--isolate-fmus")
     assert proc.returncode == 1 and "the FMU process died (SIGSEGV)" in proc.stderr
+
+
+def test_simulation_fmu_isolation_isolates_every_auto_block(tmp_path, probe):
+    text = DIAGRAM.format(fmu=probe.fmu2, kind="cs", timeout=0, status=11).replace(
+        "isolate: process", "isolate: auto").replace("solver: rk4}", "solver: rk4, fmu_isolation: process}")
+    proc, _ = run_cli(tmp_path, text)
+    assert proc.returncode == 1 and "the FMU process died (SIGSEGV)" in proc.stderr
+    # the diagram key accepts blocks that set isolate: none themselves (an FMU that does not fail)
+    ok = DIAGRAM.format(fmu=probe.fmu2, kind="cs", timeout=0, status=0).replace(
+        "isolate: process", "isolate: none").replace("solver: rk4}", "solver: rk4, fmu_isolation: process}")
+    proc, _ = run_cli(tmp_path, ok)
+    assert proc.returncode == 0, proc.stderr
