@@ -168,8 +168,9 @@ def test_ctrl_c_keeps_finished_rows_and_resume_completes(tmp_path):
     import signal
     import subprocess
     import sys
-    p = _sweep(tmp_path, BODY + "set: {simulation.stop_time: 0.5}\nrepeat: 80\nseed: 1\n"
-               "metrics: {m: max(gain.y), last: final(noise.y)}\n")
+    n = 120   # runs of 2000 steps: the sweep lasts seconds, well past the first table write
+    p = _sweep(tmp_path, BODY + "set: {simulation.stop_time: 2.0, simulation.step: 0.001}\n"
+               f"repeat: {n}\nseed: 1\nmetrics: {{m: max(gain.y), last: final(noise.y)}}\n")
     out = tmp_path / "out"
     table = out / "results.csv"
     proc = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(p), "--workers", "2",
@@ -187,16 +188,16 @@ def test_ctrl_c_keeps_finished_rows_and_resume_completes(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted; the finished rows are kept" in err
     kept = read_rows(table)
-    assert 0 < len(kept) < 80
+    assert 0 < len(kept) < n
     by_run = {r["run"]: r for r in _table(kept)}
     assert all(by_run.get(r["run"]) == r for r in _table(seen))  # rows seen before: all kept
     assert all(r["status"] == "ok" and r["error"] == "" and float(r["wall_s"]) > 0
                and r["m"] not in ("", "nan") for r in kept)
     res = run_sweep(p, out, workers=2, resume=True)
-    assert (res.skipped, res.ran) == (len(kept), 80 - len(kept))
+    assert (res.skipped, res.ran) == (len(kept), n - len(kept))
     full = run_sweep(p, tmp_path / "full", workers=1)
     assert _table(read_rows(table)) == _table(full.rows)
-    assert [int(r["run"]) for r in read_rows(table)] == list(range(80))
+    assert [int(r["run"]) for r in read_rows(table)] == list(range(n))
 
 
 def test_a_worker_killed_mid_run_is_reported_and_the_sweep_finishes(tmp_path, capsys):
