@@ -173,9 +173,12 @@ def test_ctrl_c_keeps_finished_rows_and_resume_completes(tmp_path):
                f"repeat: {n}\nseed: 1\nmetrics: {{m: max(gain.y), last: final(noise.y)}}\n")
     out = tmp_path / "out"
     table = out / "results.csv"
+    # SIGINT back to its default in the child: a job started in the background (CI) inherits
+    # it ignored, and Python then never turns it into KeyboardInterrupt
     proc = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(p), "--workers", "2",
                              "-q", "-o", str(out)], cwd=tmp_path, start_new_session=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen: list[dict] = []
     deadline = time.monotonic() + 30
     while not seen and time.monotonic() < deadline and proc.poll() is None:
