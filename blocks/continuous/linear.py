@@ -9,7 +9,19 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from cosim.block import INHERIT, Param, Port
 from cosim.errors import ParameterError
+
+STATE_SPACE_PORTS_AND_PARAMS = (
+    (Port("u", size=INHERIT, doc="input vector (one element per column of B)"),),
+    (Port("y", size=INHERIT, doc="output vector (one element per row of C)"),),
+    (Param("A", kind="matrix", doc="state matrix, n x n (list of rows)"),
+     Param("B", kind="matrix", doc="input matrix, n x m"),
+     Param("C", kind="matrix", doc="output matrix, p x n"),
+     Param("D", kind="matrix", default=[], doc="feedthrough matrix, p x m ([] for zeros)"),
+     Param("x0", kind="vector", default=[], doc="initial state, n values ([] for zeros)")),
+)
+"""(inputs, outputs, params) of the s- and z-domain state-space blocks: one declaration."""
 
 
 def check_state_space(A, B, C, D) -> tuple[int, list[list[float]]]:

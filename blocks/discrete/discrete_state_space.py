@@ -1,10 +1,10 @@
 """Discrete-time linear state-space system."""
 from __future__ import annotations
 
-from cosim.block import BASE, INHERIT, Block, Param, Port
+from cosim.block import BASE, Block
 
-from blocks.continuous.linear import (LinearSystem, check_state_space, check_vector_length,
-                                      product)
+from blocks.continuous.linear import (STATE_SPACE_PORTS_AND_PARAMS, LinearSystem,
+                                      check_state_space, check_vector_length, product)
 
 
 class DiscreteStateSpace(LinearSystem, Block):
@@ -14,17 +14,7 @@ class DiscreteStateSpace(LinearSystem, Block):
     """
 
     type_name = "discrete_state_space"
-    inputs = (Port("u", size=INHERIT, doc="input vector (one element per column of B)"),)
-    outputs = (Port("y", size=INHERIT, doc="output vector (one element per row of C)"),)
-    params = (
-        Param("A", kind="matrix", doc="state matrix, n x n (list of rows)"),
-        Param("B", kind="matrix", doc="input matrix, n x m"),
-        Param("C", kind="matrix", doc="output matrix, p x n"),
-        Param("D", kind="matrix", default=[],
-              doc="feedthrough matrix, p x m ([] for zeros)"),
-        Param("x0", kind="vector", default=[],
-              doc="initial state, n values ([] for zeros)"),
-    )
+    inputs, outputs, params = STATE_SPACE_PORTS_AND_PARAMS
     sample_time = BASE
 
     def check(self) -> None:

@@ -65,23 +65,32 @@ class TraceChannel:
     messages: int
 
 
-def read_messages(trace: str | os.PathLike, topics: Iterable[str] | None = None
-                  ) -> Iterator[tuple[str, str, int, dict]]:
-    """(topic, schema name, log time [ns], decoded message) in log-time order."""
+def _damaged(trace, exc: Exception) -> TraceError:
+    return TraceError(f"{os.fspath(trace)}: cannot read the trace ({exc}); "
+                      "try cosim trace recover")
+
+
+def _records(trace: str | os.PathLike, topics: Iterable[str] | None = None):
+    """(schema, channel, log time [ns], decoded message) in log-time order; a damaged file
+    is one TraceError line."""
     f = open_trace_file(trace)
     try:
-        reader = make_reader(f)
-        for schema, channel, message in reader.iter_messages(
+        for schema, channel, message in make_reader(f).iter_messages(
                 topics=None if topics is None else list(topics), log_time_order=True):
-            yield (channel.topic, schema.name if schema else "", message.log_time,
-                   orjson.loads(message.data))
+            yield schema, channel, message.log_time, orjson.loads(message.data)
     except TraceError:
         raise
     except Exception as exc:  # a damaged file: one line
-        raise TraceError(f"{os.fspath(trace)}: cannot read the trace ({exc}); "
-                         "try cosim trace recover") from None
+        raise _damaged(trace, exc) from None
     finally:
         f.close()
+
+
+def read_messages(trace: str | os.PathLike, topics: Iterable[str] | None = None
+                  ) -> Iterator[tuple[str, str, int, dict]]:
+    """(topic, schema name, log time [ns], decoded message) in log-time order."""
+    for schema, channel, t_ns, data in _records(trace, topics):
+        yield channel.topic, schema.name if schema else "", t_ns, data
 
 
 def read_channels(trace: str | os.PathLike) -> list[TraceChannel]:
@@ -138,9 +147,8 @@ def read_signals(trace: str | os.PathLike, names: Iterable[str] | None = None
     wanted = None if names is None else set(names)
     rows: dict[str, tuple[list, dict]] = {}
     origin: dict[str, tuple[str, str]] = {}
-    f = open_trace_file(trace)
     try:
-        for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
+        for schema, channel, t_ns, data in _records(trace):
             if schema is None or not schema.name.startswith(SIGNAL_SCHEMA_PREFIX):
                 continue
             topic = channel.topic
@@ -152,8 +160,8 @@ def read_signals(trace: str | os.PathLike, names: Iterable[str] | None = None
                 continue
             times, fields = rows.setdefault(topic, ([], {}))
             k = len(times)
-            times.append(message.log_time)
-            for name, value in orjson.loads(message.data).items():
+            times.append(t_ns)
+            for name, value in data.items():
                 if name == "timestamp":
                     continue
                 values = value if isinstance(value, list) else [value]
@@ -162,13 +170,8 @@ def read_signals(trace: str | os.PathLike, names: Iterable[str] | None = None
                     col = fields.setdefault(key, [])
                     col.extend([math.nan] * (k - len(col)))
                     col.append(float(v))
-    except TraceError:
-        raise
-    except Exception as exc:  # a damaged file: one line
-        raise TraceError(f"{os.fspath(trace)}: cannot read the trace ({exc}); "
-                         "try cosim trace recover") from None
-    finally:
-        f.close()
+    except (TypeError, ValueError) as exc:  # a field that is not a number
+        raise _damaged(trace, exc) from None
     out = {}
     for topic, (times, fields) in rows.items():
         n = len(times)
