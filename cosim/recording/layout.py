@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import os
 
-from mcap.reader import make_reader
+from .reader import read_channels
 
 THREE_D_SCHEMAS = ("foxglove.SceneUpdate", "foxglove.PoseInFrame", "foxglove.PosesInFrame",
                    "foxglove.FrameTransform", "foxglove.FrameTransforms", "foxglove.Grid",
@@ -43,24 +43,14 @@ STUDY_LAYOUT_FILE = "foxglove-study-layout.json"
 
 
 def trace_topics(path: str | os.PathLike) -> list[tuple[str, str, list[str]]]:
-    """(topic, schema name, numeric field names) of every channel of a finished trace."""
-    with open(path, "rb") as f:
-        summary = make_reader(f).get_summary()
-    if summary is None:
-        from ..errors import TraceError
-        raise TraceError(f"{path}: no summary (run `cosim trace recover` first)")
+    """(topic, schema name, numeric field names) of every channel of a finished trace (read
+    through :func:`read_channels`: a missing, foreign or unfinished file is a TraceError)."""
     out = []
-    for ch in sorted(summary.channels.values(), key=lambda c: c.id):
-        schema = summary.schemas.get(ch.schema_id)
-        fields: list[str] = []
-        if schema is not None and schema.encoding == "jsonschema":
-            try:
-                props = json.loads(schema.data).get("properties", {})
-            except ValueError:
-                props = {}
-            fields = [k for k, v in props.items() if k != "timestamp"
-                      and isinstance(v, dict) and v.get("type") in ("number", "integer")]
-        out.append((ch.topic, schema.name if schema else "", fields))
+    for ch in read_channels(path):
+        props = (ch.schema or {}).get("properties", {})
+        fields = [k for k, v in props.items() if k != "timestamp"
+                  and isinstance(v, dict) and v.get("type") in ("number", "integer")]
+        out.append((ch.topic, ch.schema_name, fields))
     return out
 
 
