@@ -48,6 +48,7 @@ EXAMPLES = {
     "trace recover": "cosim trace recover traces/killed.mcap",
     "trace layout": "cosim trace layout traces/roundabout_rac_afc_kf.mcap -o layout.json",
     "compare": "cosim compare a.mcap b.mcap --tolerance 1e-9",
+    "linearize": "cosim linearize diagrams/demo.yaml --at 2 --inputs plant.u --outputs plant.y",
     "completion": "cosim completion bash > ~/.local/share/bash-completion/completions/cosim",
     "fmu": "cosim fmu build fmus/dc_motor",
     "fmu build": "cosim fmu build fmus/dc_motor -o out/",
@@ -164,6 +165,26 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     c.add_argument("--tolerance", type=_nonneg_float,
                    help="exit 1 if any absolute difference exceeds this")
     c.set_defaults(func=cmd_compare)
+
+    li = _add(sub, "linearize", "linear model (A, B, C, D) of a diagram at a time",
+              "Run a diagram to time T, then compute A, B, C, D by central finite differences "
+              "on the continuous states, the chosen input ports (perturbed where they enter "
+              "their block) and output ports; discrete outputs are held "
+              "(docs/linearisation.md). Prints eigenvalues and DC gains.")
+    li.add_argument("diagram", help="diagram YAML file")
+    li.add_argument("--at", type=_nonneg_float, required=True, help="time T [s]")
+    li.add_argument("--inputs", nargs="+", default=[], metavar="BLOCK.PORT",
+                    help="input ports (u)")
+    li.add_argument("--outputs", nargs="+", default=[], metavar="BLOCK.PORT",
+                    help="output ports (y)")
+    li.add_argument("-o", "--output", help="write A, B, C, D and the names to this .npz")
+    li.add_argument("--rel-step", type=float, default=1e-5,
+                    help="perturbation relative to |v| (default 1e-5)")
+    li.add_argument("--abs-step", type=float, default=1e-5,
+                    help="smallest perturbation (default 1e-5)")
+    _add_set(li)
+    _add_no_modules(li)
+    li.set_defaults(func=cmd_linearize)
 
     k = _add(sub, "completion", "print a shell completion script (bash, zsh, tcsh)",
              "Print a shell completion script for cosim, generated from this parser (shtab).")
@@ -434,6 +455,19 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
+def cmd_linearize(args) -> int:
+    from .linearize import check_steps, linearize
+    check_steps(args.rel_step, args.abs_step)
+    model = _load_model(args.diagram, args.set, no_modules=args.no_modules)
+    lin = linearize(model, args.at, args.inputs, args.outputs, rel_step=args.rel_step,
+                    abs_step=args.abs_step)
+    print(lin.text())
+    if args.output:
+        lin.save(args.output)
+        print(f"wrote {args.output} (A, B, C, D, t, states, inputs, outputs)")
+    return EXIT_OK
+
+
 # -- entry point ------------------------------------------------------------------------
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
@@ -493,7 +527,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 # -- issue 10: optional extras, lazy plugins ----------------------------------------------
-EXTRAS = {"matplotlib": "report", "dask": "dask", "distributed": "dask", "PIL": "report"}
+EXTRAS = {"matplotlib": "report", "dask": "dask", "distributed": "dask", "PIL": "report",
+          "control": "control"}
 """Top-level module -> the extra of wmr-cosim that installs it."""
 
 

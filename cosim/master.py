@@ -231,6 +231,17 @@ class Simulation:
         return RunResult(done, max(0, done - 1) * self.h, completed, reason,
                          time.perf_counter() - t0, list(self.warnings), stats)
 
+    def run_to(self, k: int) -> None:
+        """Initialize and run the interpreted steps 0..k: the outputs at t = k h computed,
+        the states at t = k h, the blocks left initialized (for tools that then evaluate the
+        diagram there, as :mod:`cosim.linearize` does); :meth:`terminate` when done."""
+        self.initialize()
+        self._run_chunk(0, k + 1, k)
+
+    def terminate(self) -> None:
+        """Terminate every block (after :meth:`run_to`)."""
+        self._terminate()
+
     def _final_step(self, exc: StopRun) -> int:
         """After ctx.stop(reason, t_end): the outputs at t_end (redone if the stop came in
         that step's output phase) are computed and recorded; returns the steps done."""
