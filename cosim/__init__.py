@@ -17,7 +17,7 @@ _LAZY = {
     "DiagramSpec": "diagram", "Model": "model",
     "RunResult": "master", "Simulation": "master", "RunSummary": "runner",
     "Registry": "registry", "default_registry": "registry",
-    "linearize": "linearize", "LinearModel": "linearize",
+    "linear_model": "linearize", "LinearModel": "linearize",
 }
 
 
@@ -39,7 +39,7 @@ __all__ = [
     "__version__",
     "load", "loads", "check", "run",
     "Simulation", "RunResult", "RunSummary", "DiagramSpec", "Model",
-    "Registry", "default_registry", "linearize", "LinearModel",
+    "Registry", "default_registry", "linear_model", "LinearModel",
     "Block", "Port", "Param", "RunContext", "CONTINUOUS", "BASE", "INHERIT", "REQUIRED",
     "CosimError", "InputError", "DiagramError", "ParameterError", "TraceError", "BuildError",
     "BlockError", "RunError", "FmiCallError", "Location", "Problem",

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -29,6 +30,9 @@ REL_STEP = 1e-5
 """Default relative perturbation of a state or input."""
 ABS_STEP = 1e-5
 """Default floor of the perturbation (for variables near zero)."""
+_RANK_TOL = 1e-9
+"""Relative size below which a singular value of A counts as zero (for the DC gain)."""
+_PORT = re.compile(r"^([^.\[\]]+)\.([^.\[\]]+)(?:\[(\d+)\])?$")
 
 
 @dataclass
@@ -52,13 +56,30 @@ class LinearModel:
         return np.array(sorted(ev, key=lambda z: (round(z.real, 12), z.imag)))
 
     def dc_gain(self) -> np.ndarray:
-        """D - C A^-1 B (outputs x inputs); inf where A is singular (an integrator)."""
-        if not self.A.size:
-            return self.D.copy()
-        try:
-            return self.D - self.C @ np.linalg.solve(self.A, self.B)
-        except np.linalg.LinAlgError:
-            return np.full(self.D.shape, math.inf)
+        """The steady-state response to a unit step, D - C A^-1 B (outputs x inputs).
+
+        With A singular (integrators) an entry is finite when the output does not see the
+        integrators the input drives, C_i N W^T B_j = 0 (N, W: right and left null vectors of
+        A, W^T N = I), and is then taken over the rest of the state space; inf otherwise."""
+        A, B, C, D = self.A, self.B, self.C, self.D
+        if not A.size:
+            return D.copy()
+        from scipy.linalg import null_space
+        N, W = null_space(A, rcond=_RANK_TOL), null_space(A.T, rcond=_RANK_TOL)
+        if not N.shape[1]:
+            return D - C @ np.linalg.solve(A, B)
+        M = W.T @ N
+        if N.shape[1] != W.shape[1] or np.linalg.cond(M) > 1 / _RANK_TOL:
+            return np.full(D.shape, math.inf)    # a chain of integrators: the response grows
+        N = N @ np.linalg.inv(M)
+        P = np.eye(len(A)) - N @ W.T             # projection onto the non-integrating part
+        z = P @ np.linalg.lstsq(A, P @ B, rcond=None)[0]
+        gain = D - C @ z
+        growth = C @ N @ (W.T @ B)
+        scale = (1 + np.abs(C).max(axis=1, initial=0.0))[:, None] * (
+            1 + np.abs(B).max(axis=0, initial=0.0))[None, :]
+        gain[np.abs(growth) > _RANK_TOL * scale] = math.inf
+        return gain
 
     def save(self, path: str | os.PathLike) -> None:
         """An ``.npz`` file with A, B, C, D, t and the names (states, inputs, outputs)."""
@@ -98,6 +119,12 @@ def _complex(z: complex) -> str:
     return f"{z.real:.6g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.6g}j"
 
 
+def linear_model(*args, **kwargs) -> LinearModel:
+    """:func:`linearize` under the name ``cosim.linear_model`` (``cosim.linearize`` is this
+    module once imported)."""
+    return linearize(*args, **kwargs)
+
+
 class _Shifted(list):
     """An input list whose every write adds an offset: the perturbation of a port where it
     enters its block (the gathers that copy the driver's values in write through it)."""
@@ -128,15 +155,16 @@ def linearize(diagram: str | os.PathLike | DiagramSpec | Model, at: float,
               rel_step: float = REL_STEP, abs_step: float = ABS_STEP) -> LinearModel:
     """Run ``diagram`` to ``at`` [s] and linearise it there (see the module docstring).
 
-    ``inputs``: input ports ``block.port``; ``outputs``: output ports ``block.port``. Raises
+    ``inputs``: input ports ``block.port`` (or one element, ``block.port[i]``, from 0);
+    ``outputs``: output ports, named the same way. Raises
     DiagramError (bad input, one line each) for a port that is not an input / output, a time
     beyond the stop time, or an input entering a discrete block.
     """
     model = diagram if isinstance(diagram, Model) else elaborate(
         load(diagram, list(overrides)) if not isinstance(diagram, DiagramSpec) else diagram)
     where = Location(model.spec.file) if model.spec.file else None
-    ins = [_port(model, name, "input", where) for name in inputs]
-    outs = [_port(model, name, "output", where) for name in outputs]
+    ins, in_names = _ports(model, inputs, "input", where)
+    outs, out_names = _ports(model, outputs, "output", where)
     k = _step_at(model, at)
     model = _unaliased(model, ins)
     sim = Simulation(model, generated=False)
@@ -148,9 +176,33 @@ def linearize(diagram: str | os.PathLike | DiagramSpec | Model, at: float,
         except StopRun as exc:
             raise RunError(f"the run stopped at t={exc.t_end:.9g} s before reaching --at "
                            f"{at:g} s: {exc.reason}", block=exc.block) from None
-        return _differences(sim, k * sim.h, shifted, ins, outs, rel_step, abs_step)
+        lin = _differences(sim, k * sim.h, shifted, ins, outs, rel_step, abs_step)
     finally:
         sim.terminate()
+    return _selected(lin, in_names, out_names)
+
+
+def _selected(lin: LinearModel, inputs: list[str], outputs: list[str]) -> LinearModel:
+    """The columns of ``inputs`` and rows of ``outputs`` (elements asked for as ``p[i]``)."""
+    iu = [lin.inputs.index(n) for n in inputs]
+    iy = [lin.outputs.index(n) for n in outputs]
+    return dataclasses.replace(lin, B=lin.B[:, iu], C=lin.C[iy], D=lin.D[np.ix_(iy, iu)],
+                               inputs=inputs, outputs=outputs)
+
+
+def _ports(model: Model, names: Sequence[str], kind: str, where
+           ) -> tuple[list[tuple[Node, str]], list[str]]:
+    """The distinct ports named (``block.port`` or ``block.port[i]``) and the element names
+    asked for, in order."""
+    ports: list[tuple[Node, str]] = []
+    chosen: list[str] = []
+    for name in names:
+        node, port, elem = _port(model, name, kind, where)
+        if all((n.name, p) != (node.name, port) for n, p in ports):
+            ports.append((node, port))
+        every = _names([(node, port)])
+        chosen.extend(every if elem is None else [every[elem]])
+    return ports, chosen
 
 
 def _shift_input(sim: Simulation, node: Node, port: str) -> _Shifted:
@@ -177,14 +229,15 @@ def _shift_input(sim: Simulation, node: Node, port: str) -> _Shifted:
     return lst
 
 
-def _port(model: Model, name: str, kind: str, where) -> tuple[Node, str]:
-    """(node, port) of ``block.port``, which must be an input (kind "input") or output."""
+def _port(model: Model, name: str, kind: str, where) -> tuple[Node, str, int | None]:
+    """(node, port, element or None) of ``block.port[i]``, an input (kind "input") or output."""
     opt = f"--{kind}s {name}"
-    block, dot, port = name.partition(".")
+    m = _PORT.match(name)
+    block, port, elem = (m.group(1), m.group(2), m.group(3)) if m else (name, "", None)
     node = model.nodes.get(block)
-    if not dot or node is None:
-        raise DiagramError(Problem(f"{opt}: no block {block!r}" if dot else
-                                   f"{opt}: expected block.port", where=where,
+    if not m or node is None:
+        raise DiagramError(Problem(f"{opt}: no block {block!r}" if m else
+                                   f"{opt}: expected block.port or block.port[i]", where=where,
                                    hint=f"blocks: {', '.join(model.nodes)}"))
     own = node.inputs if kind == "input" else node.outputs
     other = node.outputs if kind == "input" else node.inputs
@@ -198,7 +251,12 @@ def _port(model: Model, name: str, kind: str, where) -> tuple[Node, str]:
             f"{opt}: the port enters a discrete block, whose outputs the linearisation holds",
             where=node.where, block=block, port=port,
             hint="choose an input of a continuous-time block (docs/linearisation.md)"))
-    return node, port
+    size = (node.in_sizes if kind == "input" else node.out_sizes).get(port, 1)
+    if elem is not None and not int(elem) < size:
+        raise DiagramError(Problem(f"{opt}: element {elem} of a port of {size} element(s)",
+                                   where=node.where, block=block, port=port,
+                                   hint=f"elements are numbered 0 to {size - 1}"))
+    return node, port, None if elem is None else int(elem)
 
 
 def _step_at(model: Model, at: float) -> int:

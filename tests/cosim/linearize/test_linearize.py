@@ -178,3 +178,30 @@ def test_an_input_of_a_discrete_block_is_refused(tmp_path):
     with pytest.raises(DiagramError, match="enters a discrete block.*hint: choose an input of "
                                            "a continuous-time block"):
         linearize(_write(tmp_path, text), 0.5, ["hold.u"], ["motor.tau"])
+
+
+def test_elements_select_columns_and_rows(tmp_path):
+    lin = linearize(_write(tmp_path, MOTOR), 0.5, ["motor.omega[1]", "motor.command[0]"],
+                    ["motor.current[1]"])
+    assert lin.inputs == ["motor.omega[1]", "motor.command[0]"]
+    assert lin.outputs == ["motor.current[1]"]
+    np.testing.assert_allclose(lin.B, [[0.0, 1 / 0.05], [-0.25 / 0.05, 0.0]], rtol=TOL, atol=TOL)
+    np.testing.assert_allclose(lin.C, [[0.0, 1.0]], atol=TOL)
+    assert lin.D.shape == (1, 2)
+
+
+def test_an_element_beyond_the_port_is_refused(tmp_path):
+    with pytest.raises(DiagramError, match=r"element 2 of a port of 2 element\(s\).*numbered "
+                                           r"0 to 1"):
+        linearize(_write(tmp_path, MOTOR), 0.5, ["motor.command[2]"], ["motor.tau"])
+
+
+def test_dc_gain_of_an_integrator_is_finite_only_where_it_is_not_seen(tmp_path):
+    text = CHAIN.replace("connections:", "  i: {type: integrator}\nconnections:").replace(
+        "src.y -> g3.u]", "src.y -> g3.u, src.y -> i.u]")
+    lin = linearize(_write(tmp_path, text), 1.0, ["g1.u", "i.u"], ["g2.y", "i.y"])
+    gain = lin.dc_gain()
+    np.testing.assert_allclose(gain[0, 0], 2 / 15, rtol=1e-6)   # the integrator is not seen
+    assert gain[0, 1] == pytest.approx(0.0, abs=1e-9)          # i.u reaches g2 not at all
+    assert np.isinf(gain[1, 1])                                 # i.y: the integrator ramps
+    assert gain[1, 0] == pytest.approx(0.0, abs=1e-9)          # g1.u does not reach it
