@@ -47,7 +47,7 @@ EXAMPLES = {
     "trace export": "cosim trace export traces/demo.mcap -o demo.csv --topics /plant/y",
     "trace recover": "cosim trace recover traces/killed.mcap",
     "trace layout": "cosim trace layout traces/roundabout_rac_afc_kf.mcap -o layout.json",
-    "compare": "cosim compare a.mcap b.mcap --tolerance 1e-9",
+    "compare": "cosim compare a.mcap ref.csv --map motor.tau[0]=tau[1] --rtol 1e-6",
     "linearize": "cosim linearize diagrams/demo.yaml --at 2 --inputs plant.u --outputs plant.y",
     "completion": "cosim completion bash > ~/.local/share/bash-completion/completions/cosim",
     "fmu": "cosim fmu build fmus/dc_motor",
@@ -158,12 +158,25 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     tl.set_defaults(func=cmd_trace_layout)
     t.set_defaults(func=lambda a: _need(t))
 
-    c = _add(sub, "compare", "largest difference per signal between two traces")
+    c = _add(sub, "compare", "compare a trace with another trace or a reference CSV",
+             "Compare a trace with another trace (largest difference per signal) or with a "
+             "reference CSV such as `fmpy simulate` writes (a tube per signal, "
+             "docs/compare.md): exit 0 if all pass, 1 if any fails.")
     c.add_argument("trace_a", help="MCAP trace")
-    c.add_argument("trace_b", help="MCAP trace")
-    c.add_argument("--topics", nargs="+", help="only these topics")
+    c.add_argument("trace_b", help="MCAP trace, or a reference .csv (first column time)")
+    c.add_argument("--topics", nargs="+", help="two traces: only these topics")
     c.add_argument("--tolerance", type=_nonneg_float,
-                   help="exit 1 if any absolute difference exceeds this")
+                   help="two traces: exit 1 if any absolute difference exceeds this")
+    c.add_argument("--map", action="append", default=[], metavar="SIGNAL=COLUMN",
+                   help="CSV: compare recorded SIGNAL (plant.pose.x, motor.tau[0]) with COLUMN")
+    c.add_argument("--rtol", type=_nonneg_float, default=1e-3,
+                   help="CSV: tube half height relative to the reference's range (1e-3)")
+    c.add_argument("--atol", type=_nonneg_float, default=1e-9,
+                   help="CSV: tube half height added in the signal's unit (1e-9)")
+    c.add_argument("--time-tol", type=_nonneg_float, default=0.0,
+                   help="CSV: tube half width in time [s] (0)")
+    c.add_argument("--report", help="CSV: report file (default: TRACE.compare.csv)")
+    c.add_argument("--plot", help="CSV: PNG of the worst signal (default: TRACE.compare.png)")
     c.set_defaults(func=cmd_compare)
 
     li = _add(sub, "linearize", "linear model (A, B, C, D) of a diagram at a time",
@@ -447,6 +460,11 @@ def cmd_trace_recover(args) -> int:
 
 
 def cmd_compare(args) -> int:
+    if args.trace_b.lower().endswith(".csv"):
+        return _compare_csv(args)
+    if args.map:
+        raise InputError("--map pairs a trace's signals with a reference CSV's columns; "
+                         f"{args.trace_b} is not a .csv file")
     from .recording.compare import compare, format_diffs
     diffs = compare(args.trace_a, args.trace_b, args.topics)
     print(format_diffs(diffs, args.tolerance))
@@ -466,6 +484,26 @@ def cmd_linearize(args) -> int:
         lin.save(args.output)
         print(f"wrote {args.output} (A, B, C, D, t, states, inputs, outputs)")
     return EXIT_OK
+
+
+def _compare_csv(args) -> int:
+    from .recording import compare_csv as cc
+    if args.topics or args.tolerance is not None:
+        raise InputError("--topics and --tolerance compare two traces; against a CSV use "
+                         "--map, --rtol, --atol, --time-tol")
+    verdicts, curves = cc.compare_csv(args.trace_a, args.trace_b, args.map, args.rtol,
+                                      args.atol, args.time_tol)
+    report, plot = cc.default_outputs(args.trace_a)
+    report, plot = Path(args.report or report), Path(args.plot or plot)
+    print(cc.format_verdicts(verdicts))
+    cc.write_report(verdicts, report)
+    worst = cc.worst(verdicts)
+    try:
+        cc.plot_worst(worst, curves[worst.signal], plot)
+        print(f"wrote {report} and {plot} ({worst.signal})")
+    except ImportError as exc:
+        print(f"wrote {report}; no plot: {_missing_extra(exc) or exc}", file=sys.stderr)
+    return EXIT_OK if all(v.passed for v in verdicts) else EXIT_FAILED
 
 
 # -- entry point ------------------------------------------------------------------------
