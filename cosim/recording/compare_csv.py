@@ -78,23 +78,35 @@ def read_reference(path: str | os.PathLike) -> Reference:
         raise _bad(path, 1, f"no {TIME!r} column (columns: {', '.join(header)})",
                    "the first column of an fmpy CSV is time [s]")
     it = lower.index(TIME)
-    data = np.full((len(rows) - 1, len(header)), math.nan)
+    data = [[math.nan] * len(header) for _ in rows[1:]]
+    widths: list[int | None] = [None] * len(header)   # > 1: fmpy's FMI 3 array cells
     for n, row in enumerate(rows[1:]):
         if len(row) != len(header):
             raise _bad(path, n + 2, f"{len(row)} values for {len(header)} columns",
                        "one value per column")
         for j, cell in enumerate(row):
-            cell = cell.strip()
-            if not cell:
+            items = cell.split()
+            if not items:
                 continue
             try:
-                data[n, j] = float(cell)
+                data[n][j] = [float(v) for v in items] if len(items) > 1 else float(items[0])
             except ValueError:
-                hint = ("one column per element" if len(cell.split()) > 1 else
-                        "numbers only; an empty cell is a missing value")
-                raise _bad(path, n + 2, f"column {header[j]!r}: {cell!r} is not a number",
-                           hint) from None
-    t = data[:, it]
+                raise _bad(path, n + 2, f"column {header[j]!r}: {cell.strip()!r} is not a "
+                           "number", "numbers only; an empty cell is a missing value") from None
+            if widths[j] is None:
+                widths[j] = len(items)
+            if widths[j] != len(items) or (j == it and len(items) > 1):
+                raise _bad(path, n + 2, f"column {header[j]!r}: {len(items)} values in a cell, "
+                           f"{widths[j]} above", "the same array size in every row")
+    columns: dict[str, np.ndarray] = {}
+    for j, name in enumerate(header):
+        if (widths[j] or 1) == 1:
+            columns[name] = np.array([row[j] for row in data], dtype=float)
+            continue
+        cells = [row[j] if isinstance(row[j], list) else [math.nan] * widths[j] for row in data]
+        for e in range(widths[j]):   # FMI 3 array ``y`` -> ``y[1]``, ``y[2]`` (as in FMI 2)
+            columns[f"{name}[{e + 1}]"] = np.array([c[e] for c in cells], dtype=float)
+    t = columns.pop(header[it])
     for n in range(len(t)):
         if not math.isfinite(t[n]):
             raise _bad(path, n + 2, "time is missing or not finite", "a number of seconds")
@@ -103,11 +115,11 @@ def read_reference(path: str | os.PathLike) -> Reference:
                        "rows in time order (equal times mark an event)")
     if len(t) < 1:
         raise _bad(path, 1, "no data rows", "one row per time after the header")
-    return Reference(path, t, {h: data[:, j] for j, h in enumerate(header) if j != it})
+    return Reference(path, t, columns)
 
 
 def _bad(path: str, line: int, message: str, hint: str) -> DiagramError:
-    return DiagramError(Problem(message, where=Location(path, line), hint=hint))
+    return DiagramError(Problem(message, where=Location(path, line, 1), hint=hint))
 
 
 def signal_names(signals: dict[str, Signal]) -> dict[str, tuple[Signal, str]]:
@@ -147,7 +159,7 @@ def pairs(trace: str | os.PathLike, ref: Reference, mapping: Sequence[str] = ()
                                        hint="signals: " + _some(names)))
         if col not in ref.columns:
             raise DiagramError(Problem(f"--map {item}: {ref.path} has no column {col!r}",
-                                       where=Location(ref.path, 1),
+                                       where=Location(ref.path, 1, 1),
                                        hint="columns: " + _some(ref.columns)))
         chosen[col] = sig
     for col in ref.columns:
@@ -155,7 +167,7 @@ def pairs(trace: str | os.PathLike, ref: Reference, mapping: Sequence[str] = ()
             chosen[col] = col
     if not chosen:
         raise DiagramError(Problem(f"no column of {ref.path} names a recorded signal",
-                                   where=Location(ref.path, 1),
+                                   where=Location(ref.path, 1, 1),
                                    hint="pair them with --map SIGNAL=COLUMN; signals: "
                                         + _some(names)))
     return [(sig, col, *names[sig]) for col, sig in chosen.items()]
