@@ -10,7 +10,7 @@ import pytest
 
 from cosim.cli import main
 from cosim.errors import DiagramError
-from cosim.recording.compare_csv import compare_csv, tube
+from cosim.recording.compare_csv import compare_csv, read_reference, tube
 
 DIAGRAM = """
 name: cmp
@@ -173,7 +173,6 @@ def test_fmpy_array_cells_become_one_based_elements(tmp_path, capsys):
     cells "a b" is read as ``tau[1]``, ``tau[2]``, the names FMI 2 gives the elements."""
     ref = tmp_path / "arr.csv"
     ref.write_text('"time","tau","k"\n0.0,0 0,1\n0.5,1.5 -2.5,2\n')
-    from cosim.recording.compare_csv import read_reference
     r = read_reference(ref)
     assert sorted(r.columns) == ["k", "tau[1]", "tau[2]"]
     assert list(r.columns["tau[2]"]) == [0.0, -2.5] and list(r.t) == [0.0, 0.5]
