@@ -336,7 +336,7 @@ def _differences(sim: Simulation, t: float, shifted: list, ins, outs,
     ny = sum(len(b) for b in out_bufs)
     A, C = _split_columns(columns_x, nx, ny)
     B, D = _split_columns(columns_u, nx, ny)
-    names_x = [f"{n.name}.x[{i}]" for n, x in sch.states for i in range(len(x))]
+    names_x = [name for n, x in sch.states for name in _state_names(n, len(x))]
     return LinearModel(A, B, C, D, names_x, _names(ins), _names(outs), t, rel_step, abs_step)
 
 
@@ -351,6 +351,16 @@ def _split_columns(cols: list, nx: int, ny: int) -> tuple[np.ndarray, np.ndarray
         return np.zeros((nx, 0)), np.zeros((ny, 0))
     m = np.column_stack(cols)
     return m[:nx], m[nx:]
+
+
+def _state_names(node: Node, n: int) -> list[str]:
+    """``block.<name>`` from the block's optional ``state_names`` (a list or a method, as
+    an FMU's), else ``block.x[i]``."""
+    names = getattr(node.block, "state_names", None)
+    names = names() if callable(names) else names
+    if names is not None and len(names) == n:
+        return [f"{node.name}.{s}" for s in names]
+    return [f"{node.name}.x[{i}]" for i in range(n)]
 
 
 def _names(ports) -> list[str]:
