@@ -191,10 +191,10 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     li.add_argument("--outputs", nargs="+", default=[], metavar="BLOCK.PORT",
                     help="output ports (y)")
     li.add_argument("-o", "--output", help="write A, B, C, D and the names to this .npz")
-    li.add_argument("--rel-step", type=float, default=1e-5,
-                    help="perturbation relative to |v| (default 1e-5)")
-    li.add_argument("--abs-step", type=float, default=1e-5,
-                    help="smallest perturbation (default 1e-5)")
+    li.add_argument("--rel-step", type=float,
+                    help="perturbation relative to |v| (the default is printed with the result)")
+    li.add_argument("--abs-step", type=float,
+                    help="smallest perturbation (the default is printed with the result)")
     _add_set(li)
     _add_no_modules(li)
     li.set_defaults(func=cmd_linearize)
@@ -474,11 +474,11 @@ def cmd_compare(args) -> int:
 
 
 def cmd_linearize(args) -> int:
-    from .linearize import check_steps, linearize
-    check_steps(args.rel_step, args.abs_step)
+    from .linearize import linearize
+    steps = {k: v for k, v in (("rel_step", args.rel_step), ("abs_step", args.abs_step))
+             if v is not None}
     model = _load_model(args.diagram, args.set, no_modules=args.no_modules)
-    lin = linearize(model, args.at, args.inputs, args.outputs, rel_step=args.rel_step,
-                    abs_step=args.abs_step)
+    lin = linearize(model, args.at, args.inputs, args.outputs, **steps)
     print(lin.text())
     if args.output:
         lin.save(args.output)

@@ -105,6 +105,8 @@ class LinearModel:
                  f"perturbation: max({self.rel_step:g} |v|, {self.abs_step:g}) per variable, "
                  "central differences", "eigenvalues of A:"]
         lines += [f"  {_complex(z)}" for z in self.eigenvalues()] or ["  (no states)"]
+        if not (self.inputs and self.outputs):
+            return "\n".join(lines + ["DC gains: none (choose --inputs and --outputs)"])
         gain = self.dc_gain()
         w = max([len(o) for o in self.outputs] + [6])
         lines.append("DC gains (rows: outputs, columns: inputs " + ", ".join(self.inputs) + "):")
@@ -158,8 +160,10 @@ def linearize(diagram: str | os.PathLike | DiagramSpec | Model, at: float,
     ``inputs``: input ports ``block.port`` (or one element, ``block.port[i]``, from 0);
     ``outputs``: output ports, named the same way. Raises
     DiagramError (bad input, one line each) for a port that is not an input / output, a time
-    beyond the stop time, or an input entering a discrete block.
+    beyond the stop time, or an input entering a discrete block; InputError for a
+    perturbation size that is not > 0.
     """
+    _check_steps(rel_step, abs_step)
     model = diagram if isinstance(diagram, Model) else elaborate(
         load(diagram, list(overrides)) if not isinstance(diagram, DiagramSpec) else diagram)
     where = Location(model.spec.file) if model.spec.file else None
@@ -372,7 +376,7 @@ def _names(ports) -> list[str]:
     return out
 
 
-def check_steps(rel_step: float, abs_step: float) -> None:
+def _check_steps(rel_step: float, abs_step: float) -> None:
     """Refuse perturbation sizes that are not positive and finite (InputError)."""
     for name, v in (("--rel-step", rel_step), ("--abs-step", abs_step)):
         if not (math.isfinite(v) and v > 0.0):

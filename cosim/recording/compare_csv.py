@@ -202,9 +202,11 @@ def judge(name: str, column: str, sig: Signal, field: str, ref: Reference, rtol:
         return SignalVerdict(name, column, 0, 0, 0.0, 0.0, math.nan, math.nan,
                              "the column has no values"), {}
     lower, upper, w = tube(t, y_ref, rtol, atol, time_tol)
-    span = max(1e-9, 1e-12 * max(abs(ts[0]), abs(ts[-1]))) if len(ts) else 0.0
-    inside_time = (t >= ts[0] - span) & (t <= ts[-1] + span) if len(ts) else np.zeros(len(t),
-                                                                                      bool)
+    if len(ts):
+        eps = max(1e-9, 1e-12 * max(abs(ts[0]), abs(ts[-1])))   # s: times printed rounded
+        inside_time = (t >= ts[0] - eps) & (t <= ts[-1] + eps)
+    else:
+        inside_time = np.zeros(len(t), bool)
     y = np.interp(t, ts, ys) if len(ts) else np.full(len(t), math.nan)
     dev = np.maximum(lower - y, y - upper).clip(min=0.0)   # distance outside the span
     dev = np.where(np.isnan(y), math.inf, dev)
