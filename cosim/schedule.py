@@ -196,6 +196,7 @@ def bind_tasks(model: Model, sch: Schedule) -> None:
     is *now* (after initialize, which may have replaced them with specialised functions)."""
     nodes, plan, outs = model.nodes, sch.plan, sch.out_buffers
     tasks = {name: _task(node, _gathers(model, name, sch)) for name, node in nodes.items()}
+    late = {name: _gathers(model, name, sch, only_late=True) for name in nodes}
     pol = model.spec.simulation.loops
     loop_solvers: list[LoopSolver] = []
 
@@ -237,13 +238,27 @@ def bind_tasks(model: Model, sch: Schedule) -> None:
         out_phases.append(o)
         upd_phases.append(u)
     minor = flatten(plan.order, lambda n: n.continuous and n.name in plan.staged, " (stage)")
+    # Inputs read only by update/derivatives (not feedthrough) and filled by copying are
+    # filled again after every output has been computed, so they see their drivers' values
+    # of this step (or stage), exactly as an aliased whole wire does.
+    major_late = _late_task([g for gs in late.values() for g in gs])
+    minor_late = _late_task([g for n, gs in late.items() if nodes[n].continuous for g in gs])
+    if major_late is not None:
+        out_phases = [o + (major_late,) for o in out_phases]
+    if minor_late is not None:
+        minor = minor + (minor_late,)
     sch.outputs, sch.updates, sch.minor, sch.loops = out_phases, upd_phases, minor, loop_solvers
 
 
-def _gathers(model: Model, name: str, sch: Schedule) -> list[Callable[[], None]]:
-    """The copies that fill a block's own input lists from their drivers."""
+def _gathers(model: Model, name: str, sch: Schedule, *,
+             only_late: bool = False) -> list[Callable[[], None]]:
+    """The copies that fill a block's own input lists from their drivers (all of them, run
+    with its output), or (``only_late``) those of its inputs that are not feedthrough, run
+    again once every output of the step or stage is known."""
     out = []
-    for p in model.nodes[name].inputs:
+    for p, port in model.nodes[name].inputs.items():
+        if only_late and port.feedthrough:
+            continue
         for w in sch.plan.inputs[(name, p)].wires:
             out.append(_gather(sch.in_buffers[(name, p)], w.dst_idx,
                                sch.out_buffers[(w.src, w.src_port)], w.src_idx))
@@ -271,6 +286,21 @@ def _gather(dst: list, didx: list[int], src: list, sidx: list[int]) -> Callable[
         for i, j in pairs:
             dst[i] = src[j]
     return g
+
+
+def _late_task(gathers: list) -> Callable[[float], None] | None:
+    """One task running the given gathers (None if there are none)."""
+    if not gathers:
+        return None
+    if len(gathers) == 1:
+        g0 = gathers[0]
+        return lambda t: g0()
+    gs = tuple(gathers)
+
+    def late(t: float) -> None:
+        for g in gs:
+            g()
+    return late
 
 
 def _task(node: Node, gathers: list):

@@ -1,6 +1,9 @@
 """cosim.schedule: the compile -> allocate -> bind phases on small diagrams."""
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pytest
 
 from cosim.errors import DiagramError
@@ -115,3 +118,27 @@ def test_an_allowed_loop_is_one_unit_solved_by_one_task(build):
 def test_a_loop_the_diagram_does_not_allow_is_a_diagram_error(build):
     with pytest.raises(DiagramError, match="algebraic loop: a.y -> g.u; g.y -> a.b"):
         build(LOOP.replace("algebraic_loops: {mode: solve}", "algebraic_loops: error"))
+
+
+def _demo_with(wire: str, tmp_path):
+    import cosim
+    from cosim.recording.reader import read_signals
+    text = (Path(__file__).parents[2] / "diagrams" / "demo.yaml").read_text()
+    text = text.replace("  - sat.y -> plant.u\n", f"  - {wire}\n").replace(
+        "stop_time: 5.0", "stop_time: 1.0")
+    f = tmp_path / f"demo{len(wire)}.yaml"
+    f.write_text(text)
+    out = tmp_path / f"{f.stem}.mcap"
+    cosim.run(cosim.load(f), out)
+    sig = read_signals(out, ["/plant/y"])["/plant/y"]
+    return np.column_stack(list(sig.fields.values()))
+
+
+@pytest.mark.parametrize("wire", ["sat.y[0] -> plant.u[0]", "sat.y[0:1] -> plant.u"])
+def test_an_input_read_only_by_derivatives_sees_its_driver_when_wired_by_elements(wire, tmp_path):
+    """A copied (element) wire into a non-feedthrough input is filled after its driver has
+    run, at the major step and at every solver stage: the same values as a whole wire."""
+    whole = _demo_with("sat.y -> plant.u", tmp_path)
+    picked = _demo_with(wire, tmp_path)
+    assert whole[-1, 0] > 0.5  # the servo has moved: the comparison means something
+    np.testing.assert_array_equal(picked, whole)
