@@ -8,16 +8,20 @@ buffers. Prints us per step and the ratio (target <= 1.3x). Loop C, for referenc
 calls through unprototyped pointers with pre-built ctypes arguments, the technique the block
 uses per step (fmpy's argtype conversion costs more than these small C functions), i.e. the
 floor for any Python driver. Loop D: the block with ``isolate: process`` (the FMU in a
-child process, shared memory + pipe handshake): us per step and the added cost against
-loop A (target <= 10 us added). Builds fmus/dc_motor/build/dc_motor.fmu if needed.
+child process, shared-memory counters with a bounded spin, cosim.fmu.handshake): us per
+step and the added cost against loop A (target <= 10 us added); loop E the same with
+``spin: 0`` (every command wakes the peer through the pipe, the previous protocol).
+``--load N`` repeats D and E with N busy processes running (a loaded machine). Prints the
+load average. Builds fmus/dc_motor/build/dc_motor.fmu if needed.
 
-    /work/venv/bin/python bench/fmu_overhead.py [--steps N] [--repeat R]
+    .venv/bin/python bench/fmu_overhead.py [--steps N] [--repeat R] [--load N]
 """
 from __future__ import annotations
 
 import argparse
 import ctypes
 import math
+import os
 import shutil
 import tempfile
 import time
@@ -26,13 +30,14 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_block(fmu: Path, steps: int, h: float, isolate: str = "none") -> float:
+def run_block(fmu: Path, steps: int, h: float, isolate: str = "none",
+              spin: float | None = None) -> float:
     from cosim.fmu.block import FmuBlock
     from cosim.testing import harness
 
     command, omega = [0.0, 0.0], [0.0, 0.0]
     b = harness(FmuBlock, {"path": str(fmu), "kind": "cs", "start": {"tau_i": 0.01},
-                           "isolate": isolate},
+                           "isolate": isolate, **({} if spin is None else {"spin": spin})},
                 inputs={"command": command, "omega": omega}, step=h, stop_time=steps * h)
     out, upd = b.output, b.update
     t0 = time.perf_counter()
@@ -136,19 +141,47 @@ def run_study(motor: str, stop: float) -> float:
     return time.perf_counter() - t0
 
 
+def _busy() -> None:
+    while True:
+        pass
+
+
+def loaded(fmu: Path, args, h: float, us_b: float) -> None:
+    """Loops D and E again with ``args.load`` busy processes competing for the cores."""
+    import multiprocessing
+
+    procs = [multiprocessing.Process(target=_busy, daemon=True) for _ in range(args.load)]
+    for p in procs:
+        p.start()
+    try:
+        time.sleep(0.5)
+        d = min(run_block(fmu, args.steps, h, "process") for _ in range(args.repeat))
+        e = min(run_block(fmu, args.steps, h, "process", spin=0.0) for _ in range(args.repeat))
+    finally:
+        for p in procs:
+            p.kill()
+            p.join()
+    us_d, us_e = (x / args.steps * 1e6 for x in (d, e))
+    print(f"  with {args.load} busy processes: isolate: process {us_d:7.2f} us/step "
+          f"({us_d - us_b:+.2f} us against the idle in-process loop), spin 0 {us_e:7.2f} us/step")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=60_000)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--load", type=int, default=0, help="busy processes for the loaded figures")
     args = ap.parse_args()
     from cosim.fmu.build import ensure_built
 
     fmu = ensure_built(ROOT / "fmus" / "dc_motor")
     h = 1e-3
-    best_b = best_d = best_f = best_i = math.inf
+    print(f"load average before: {os.getloadavg()[0]:.2f} ({os.cpu_count()} cores)")
+    best_b = best_d = best_f = best_i = best_p = math.inf
     for _ in range(args.repeat):              # interleaved, best of R
         best_b = min(best_b, run_block(fmu, args.steps, h))
         best_i = min(best_i, run_block(fmu, args.steps, h, "process"))
+        best_p = min(best_p, run_block(fmu, args.steps, h, "process", spin=0.0))
         best_d = min(best_d, run_direct(fmu, args.steps, h))
         best_f = min(best_f, run_direct(fmu, args.steps, h, prototyped=False))
     us_b, us_d, us_f, us_i = (x / args.steps * 1e6 for x in (best_b, best_d, best_f, best_i))
@@ -159,6 +192,11 @@ def main() -> None:
     print(f"  ratio block/direct: {us_b / us_d:.2f}x (target <= 1.3x); block/floor: {us_b / us_f:.2f}x")
     print(f"  fmu block, isolate: process:          {us_i:7.2f} us/step, {us_i - us_b:+.2f} us "
           f"added ({us_i / us_b:.2f}x in-process; target <= 10 us added)")
+    us_p = best_p / args.steps * 1e6
+    print(f"  fmu block, isolate: process, spin 0:  {us_p:7.2f} us/step, {us_p - us_b:+.2f} us "
+          f"added (pipe wake-up per command; spin gains {us_p / us_i:.1f}x)")
+    if args.load:
+        loaded(fmu, args, h, us_b)
     best_m = min(run_master(fmu, args.steps, h) for _ in range(args.repeat))
     us_m = best_m / args.steps * 1e6
     print(f"  diagram run by the master (2 sources + the FMU): {us_m:7.2f} us/step, "

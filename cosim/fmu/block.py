@@ -88,6 +88,9 @@ class FmuBlock(ModelExchangeEvents, Block):
         Param("timeout", kind="float", default=0.0, unit="s", low=0.0,
               doc="wall seconds per FMI call before the run fails (0 = none); implies "
                   "isolate: process"),
+        Param("spin", kind="float", default=5e-5, unit="s", low=0.0,
+              doc="isolate: process: how long each side spins on the shared-memory counter "
+                  "before a blocking wait (0 = block at once)"),
         Param("set_mode", kind="choice", default="multi", choices=("multi", "per_variable"),
               doc="multi = one fmiSet call per type; per_variable = one value reference "
                   "per call (for FMUs that mishandle multi-value calls)"),
@@ -247,7 +250,7 @@ class FmuBlock(ModelExchangeEvents, Block):
         spec = self._spec
         self._unzip = unpack.acquire(spec.path, private=True)
         try:
-            host = self._host = Host(self, ctx, self._unzip, self.timeout)
+            host = self._host = Host(self, ctx, self._unzip, self.timeout, self.spin)
         except BaseException:
             self.terminate()
             raise

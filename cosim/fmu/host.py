@@ -3,18 +3,20 @@
 The child hosts an ordinary :class:`~cosim.fmu.block.FmuBlock` (same parameters, same
 ``api.py`` code); the parent block becomes a proxy. They share one memory-mapped file
 (unlinked at once, so nothing is left behind) holding, as float64: the time, the input
-elements, the output elements, the states x and the derivatives dx; and a text area for
-the set-up, log lines and error messages (pickled, rare). The handshake is one byte per
-command over a pipe each way: ``o`` output(t), ``u`` update(t), ``d`` derivatives(t),
-``q`` terminate; the child answers ``k`` (done), ``l`` (done, log lines in the text area),
-``e`` (a BlockError, message in the text area). No pickle per step.
+elements, the output elements, the states x and the derivatives dx; two control lines
+(cosim.fmu.handshake: a sequence counter per side, read in a short spin before a blocking
+wait on a pipe); and a text area for the set-up, log lines and error messages (pickled,
+rare). Commands: ``o`` output(t), ``u`` update(t), ``d`` derivatives(t), ``q``
+terminate; the child answers ``k`` (done), ``l`` (done, log lines in the text area), ``e``
+(a BlockError, message in the text area), ``s`` (the FMU ended the simulation). No pickle
+and no system call per step while both sides keep up.
 
 Co-simulation: update(t) (doStep) is sent without waiting; its answer is collected before
 the next command, so doStep overlaps the rest of the diagram. A failure is still reported
 with the doStep's own time.
 
-The parent never waits in foreign code: it polls the answer pipe. A child that dies (EOF
-on the pipe) or stays silent longer than ``timeout`` (wall seconds per command) ends the
+The parent never waits in foreign code: it spins on the answer counter, then polls the
+pipe. A child that dies (EOF on the pipe) or stays silent longer than ``timeout`` (wall seconds per command) ends the
 run with one BlockError naming the block, the FMI call and the simulated time. After a
 first 50 ms slice of waiting the parent wraps the SIGINT/SIGTERM handlers: a signal then
 kills the stuck child and ends the run. The child has PR_SET_PDEATHSIG (dies with the
@@ -26,7 +28,6 @@ from __future__ import annotations
 import mmap
 import os
 import pickle
-import select
 import signal
 import struct
 import subprocess
@@ -37,10 +38,18 @@ import time
 from ctypes import c_double
 
 from ..errors import BlockError, DiagramError, ParameterError, Problem
+from .handshake import LINE, Endpoint, PeerGone
 
 TEXT = 1 << 16          # bytes of the text area (set-up, log lines, errors)
 SLICE = 0.05            # s: first wait before the signal handlers are wrapped
 CLOSE_WAIT = 5.0        # s: how long terminate waits for the child to free the FMU
+O, U, D, Q, I = (ord(c) for c in "oudqi")     # commands (I: the set-up, no command sent)
+K, L, E, S = (ord(c) for c in "kles")         # answers
+
+
+def _ctrl(n: int) -> int:
+    """Offset of the parent's control line after ``n`` float64 (the child's follows)."""
+    return (8 * n + LINE - 1) // LINE * LINE
 
 
 def _layout(block) -> tuple[list, list, int]:
@@ -68,7 +77,7 @@ def _signame(rc: int | None) -> str:
 class Host:
     """Parent side: starts the child, and gives the proxy's output/update/derivatives."""
 
-    def __init__(self, block, ctx, unzip, timeout: float) -> None:
+    def __init__(self, block, ctx, unzip, timeout: float, spin: float) -> None:
         self.block = block
         self.label = f"block '{block.name}': {block._label}"
         self.log = ctx.log
@@ -76,17 +85,18 @@ class Host:
         spec = block._spec
         p = "fmi3" if spec.fmi3 else "fmi2"
         self.me = spec.kind == "me"
-        self.calls = {b"o": f"{p}Set*/{p}Get* (output)", b"u":
+        self.calls = {O: f"{p}Set*/{p}Get* (output)", U:
                       (f"{p}CompletedIntegratorStep/event handling (update)" if self.me
                        else f"{p}DoStep"),
-                      b"d": "fmi3GetContinuousStateDerivatives" if spec.fmi3 else
-                      "fmi2GetDerivatives", b"q": f"{p}Terminate/{p}FreeInstance",
-                      b"i": "instantiation/initialization"}
+                      D: "fmi3GetContinuousStateDerivatives" if spec.fmi3 else
+                      "fmi2GetDerivatives", Q: f"{p}Terminate/{p}FreeInstance",
+                      I: "instantiation/initialization"}
         ins, outs, n = _layout(block)
         nx = block.state_count() if self.me else 0
         self.xa, self.da = n, n + nx
         n += 2 * nx
-        self.tofs = 8 * n
+        ctl = _ctrl(n)
+        self.tofs = ctl + 2 * LINE
         size = self.tofs + TEXT
         fd, path = tempfile.mkstemp(prefix="cosim-fmu-shm-",
                                     dir="/dev/shm" if os.path.isdir("/dev/shm") else None)
@@ -111,10 +121,12 @@ class Host:
                "unzip": str(unzip), "step": ctx.step, "period": ctx.period,
                "stop_time": ctx.stop_time, "extra": dict(ctx.extra or {}),
                "inputs0": {name: list(getattr(block, name)) for name, _, _ in ins},
-               "ins": ins, "outs": outs, "nx": nx, "n": n, "tofs": self.tofs}
+               "ins": ins, "outs": outs, "nx": nx, "n": n, "tofs": self.tofs,
+               "spin": spin}
         cfg["params"]["isolate"] = "none"
         cfg["params"]["timeout"] = 0.0
         self._put(cfg)
+        self.ch = Endpoint(self.mm, ctl, ctl + LINE, r2, w1, spin)
         try:
             env = dict(os.environ)
             root = str(__import__("pathlib").Path(__file__).resolve().parents[2])
@@ -128,17 +140,15 @@ class Host:
             os.close(w2)
             os.close(fd)
         self.wfd, self.rfd = w1, r2
-        self.poller = select.poll()
-        self.poller.register(r2, select.POLLIN | select.POLLHUP | select.POLLERR)
         self.inl = tuple((getattr(block, name), a, b) for name, a, b in ins)
         self.outl = tuple((getattr(block, name), a, b) for name, a, b in outs)
         self.t_init = float((ctx.extra or {}).get("start_time", 0.0))
         try:
-            reply = self._wait(b"i", self.t_init, startup=True)
+            reply = self._wait(I, self.t_init, startup=True)
         except BlockError as e:
             self.close()
             raise DiagramError(Problem(str(e), block=block.name)) from e
-        if reply == b"e":
+        if reply == E:
             info = self._get()
             self.close()
             if info.get("kind") == "param":
@@ -164,39 +174,38 @@ class Host:
         return pickle.loads(self.mm[self.tofs + 4:self.tofs + 4 + n])
 
     # ---- the handshake -------------------------------------------------------------------
-    def _wait(self, cmd: bytes, t: float, startup: bool = False) -> bytes:
+    def _wait(self, cmd: int, t: float, startup: bool = False) -> int:
         """The child's answer to ``cmd``; raises BlockError if it dies or times out."""
         first = SLICE if self.timeout is None else min(SLICE, self.timeout)
         if startup:
             first = max(first, 120.0 if self.timeout is None else self.timeout + 60.0)
-        if self.poller.poll(first * 1000.0):
-            r = os.read(self.rfd, 1)
-        else:
-            r = self._slow(cmd, t, first)
-        if r == b"k" or r == b"e" and startup:
+        try:
+            r = self.ch.wait(first)
+            if r is None:
+                r = self._slow(cmd, t, first)
+        except PeerGone:
+            r = None
+        if r == K or r == E and startup:
             return r
-        if r == b"l":
-            for level, msg in self._get():
-                if self.log is not None:
-                    self.log(level, msg)
-            return b"k"
-        if r == b"e":
+        if r == L:
+            self._relay(self._get())
+            return K
+        if r == E:
             info = self._get()
-            for level, msg in info.get("log", ()):
-                if self.log is not None:
-                    self.log(level, msg)
+            self._relay(info.get("log", ()))
             raise BlockError(info["message"])
-        if r == b"r":
-            return r
-        if r == b"s":                   # the FMU ended the simulation (a normal end)
+        if r == S:                      # the FMU ended the simulation (a normal end)
             self.stopping = self._get()
-            for level, msg in self.stopping.get("log", ()):
-                if self.log is not None:
-                    self.log(level, msg)
-            return b"k"
+            self._relay(self.stopping.get("log", ()))
+            return K
         return self._died(cmd, t)
 
-    def _slow(self, cmd: bytes, t: float, waited: float) -> bytes:
+    def _relay(self, lines) -> None:
+        if self.log is not None:
+            for level, msg in lines:
+                self.log(level, msg)
+
+    def _slow(self, cmd: int, t: float, waited: float) -> int:
         hit: list[int] = []
         restore = {}
         if threading.current_thread() is threading.main_thread():
@@ -225,8 +234,11 @@ class Host:
                     raise BlockError(f"{self.label}: {self.calls[cmd]} did not return within "
                                      f"timeout={self.timeout:g} s at t={t:.9g} s (FMU process "
                                      "killed)")
-                if self.poller.poll(left * 1000.0):
-                    return os.read(self.rfd, 1)
+                r = self.ch.wait(left)
+                if r is not None:
+                    return r
+        except PeerGone:
+            raise
         except BaseException:
             self.kill()
             raise
@@ -234,7 +246,7 @@ class Host:
             for s, old in restore.items():
                 signal.signal(s, old)
 
-    def _died(self, cmd: bytes, t: float):
+    def _died(self, cmd: int, t: float):
         self.dead = True
         try:
             rc = self.proc.wait(timeout=5.0)
@@ -247,7 +259,7 @@ class Host:
     def _finish_pending(self) -> None:
         t = self.pending
         self.pending = None
-        self._wait(b"u", t)
+        self._wait(U, t)
 
     def _write_inputs(self, t: float) -> None:
         buf = self.buf
@@ -261,18 +273,18 @@ class Host:
             lst[:] = buf[a:b]
 
     # ---- the proxy's per-step methods ------------------------------------------------------
-    def _send(self, cmd: bytes, t: float) -> None:
+    def _send(self, cmd: int, t: float) -> None:
         """Collect a pending doStep, write t, the inputs and x, send ``cmd``."""
         if self.pending is not None:
             self._finish_pending()
         self._write_inputs(t)
         if self.nx:
             self.buf[self.xa:self.da] = self.block.x
-        os.write(self.wfd, cmd)
+        self.ch.post(cmd)
 
     def output(self, t: float) -> None:
-        self._send(b"o", t)
-        self._wait(b"o", t)
+        self._send(O, t)
+        self._wait(O, t)
         self._read_outputs()
         if self.me:                       # the major output handles events: new states
             self.block.x[:] = self.buf[self.xa:self.da]
@@ -286,19 +298,19 @@ class Host:
         self.stop(info["message"], max(t, info["t_end"]))
 
     def update(self, t: float) -> None:
-        self._send(b"u", t)
+        self._send(U, t)
         if not self.me:
             self.pending = t
             return
-        self._wait(b"u", t)
+        self._wait(U, t)
         self._read_outputs()
         self.block.x[:] = self.buf[self.xa:self.da]
         if self.stopping is not None:
             self._stop(t)
 
     def derivatives(self, t: float):
-        self._send(b"d", t)
-        self._wait(b"d", t)
+        self._send(D, t)
+        self._wait(D, t)
         return self.buf[self.da:self.da + self.nx]
 
     # ---- the end --------------------------------------------------------------------------
@@ -320,18 +332,17 @@ class Host:
             if self.proc is not None and not self.dead and self.proc.poll() is None:
                 if self.pending is not None:          # a doStep still running: bounded
                     self.pending = None
-                    if not self.poller.poll(CLOSE_WAIT * 1000.0) or \
-                            os.read(self.rfd, 1) not in (b"k", b"l", b"s", b"e"):
+                    try:
+                        if self.ch.wait(CLOSE_WAIT) is None:
+                            self.dead = True
+                    except PeerGone:
                         self.dead = True
                 if not self.dead:
+                    self.ch.post(Q)
                     try:
-                        os.write(self.wfd, b"q")
-                        if self.poller.poll(CLOSE_WAIT * 1000.0):
-                            if os.read(self.rfd, 1) == b"l":
-                                for level, msg in self._get():
-                                    if self.log is not None:
-                                        self.log(level, msg)
-                    except OSError:
+                        if self.ch.wait(CLOSE_WAIT) == L:
+                            self._relay(self._get())
+                    except PeerGone:
                         pass
                 try:
                     self.proc.wait(timeout=CLOSE_WAIT)
@@ -348,6 +359,8 @@ class Host:
             self.wfd = self.rfd = None
             buf, self.buf = getattr(self, "buf", None), None
             del buf
+            if getattr(self, "ch", None) is not None:
+                self.ch.release()
             try:
                 self.mm.close()
             except (BufferError, AttributeError):
@@ -380,6 +393,9 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
     cfg = pickle.loads(mm[-TEXT + 4:-TEXT + 4 + n])
     tofs = cfg["tofs"]
     buf = (c_double * cfg["n"]).from_buffer(mm)
+    ctl = _ctrl(cfg["n"])
+    ch = Endpoint(mm, ctl + LINE, ctl, rfd, wfd, cfg["spin"])
+    post = ch.post
     pending: list = []
 
     def put(obj) -> None:
@@ -406,17 +422,17 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
         block.initialize(ctx)
     except ParameterError as e:
         put({"kind": "param", "message": str(e), "param": e.param, "hint": e.hint})
-        os.write(wfd, b"e")
+        post(E)
         return
     except DiagramError as e:
         p = e.problems[0] if getattr(e, "problems", None) else None
         put({"kind": "diagram", "message": p.message if p else str(e),
              "hint": p.hint if p else None})
-        os.write(wfd, b"e")
+        post(E)
         return
     except Exception as e:  # noqa: BLE001
         put({"kind": "diagram", "message": f"{type(e).__name__}: {e}"})
-        os.write(wfd, b"e")
+        post(E)
         return
     nx = cfg["nx"]
     xa, da = cfg["n"] - 2 * nx, cfg["n"] - nx
@@ -429,25 +445,27 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
     if nx:
         buf[xa:da] = x
     output, update, derivatives = block.output, block.update, block.derivatives
-    read = os.read
-    write = os.write
-    reply = b"l" if pending else b"k"
+    wait = ch.wait
+    reply = L if pending else K
     if pending:
         put(pending[:])
         pending.clear()
-    write(wfd, reply)
+    post(reply)
     while True:
-        cmd = read(rfd, 1)
-        if not cmd:
+        try:
+            cmd = wait(3600.0)
+        except PeerGone:
             break
-        if cmd == b"q":
+        if cmd is None:
+            continue
+        if cmd == Q:
             try:
                 block.terminate()
             except Exception as e:  # noqa: BLE001
                 pending.append(("warning", f"{cfg['name']}: terminate: {e}"))
             if pending:
                 put(pending[:])
-            write(wfd, b"l" if pending else b"k")
+            post(L if pending else K)
             break
         t = buf[0]
         for lst, a, b in inl:
@@ -456,13 +474,13 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
             for lst, k, v in fixes:
                 lst[k] = v
         try:
-            if cmd == b"d":
+            if cmd == D:
                 x[:] = buf[xa:da]
                 buf[da:da + nx] = derivatives(t)
             else:
                 if nx:
                     x[:] = buf[xa:da]
-                if cmd == b"o":
+                if cmd == O:
                     output(t)
                 else:
                     update(t)
@@ -477,9 +495,9 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
             if pending:
                 put(pending[:])
                 pending.clear()
-                write(wfd, b"l")
+                post(L)
             else:
-                write(wfd, b"k")
+                post(K)
         except _ChildStop as e:
             for lst, a, b in outl:
                 buf[a:b] = lst
@@ -487,12 +505,12 @@ def _child(rfd: int, wfd: int, mfd: int, ppid: int) -> None:
                 buf[xa:da] = x
             put({"message": e.message, "t_end": e.t_end, "log": pending[:]})
             pending.clear()
-            write(wfd, b"s")
+            post(S)
         except Exception as e:  # noqa: BLE001
             msg = str(e) if isinstance(e, BlockError) else f"{type(e).__name__}: {e}"
             put({"message": msg, "log": pending[:]})
             pending.clear()
-            write(wfd, b"e")
+            post(E)
     try:
         block.terminate()
     except Exception:  # noqa: BLE001
