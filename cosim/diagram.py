@@ -25,8 +25,10 @@ from .yamlsrc import KEY, Marks, load_file, load_text
 
 TOP_KEYS = ("name", "description", "extends", "modules", "simulation", "parameters", "blocks",
             "connections", "record")
-SIM_KEYS = ("step", "stop_time", "solver", "seed", "algebraic_loops", "fmu_isolation")
+SIM_KEYS = ("step", "stop_time", "solver", "seed", "algebraic_loops", "fmu_isolation",
+            "fmu_limits")
 FMU_ISOLATION = ("none", "process")
+FMU_LIMITS = ("warn", "fail", "off")
 LOOP_KEYS = ("mode", "method", "tolerance", "max_iterations", "allow")
 LOOP_METHODS = ("newton", "anderson")
 BLOCK_KEYS = ("type", "params", "sample_time", "doc")
@@ -102,6 +104,7 @@ class SimulationSpec:
     seed: int = 0
     loops: LoopPolicy = field(default_factory=LoopPolicy)
     fmu_isolation: str | None = None  # the default of every fmu block's isolate: auto
+    fmu_limits: str | None = None     # the default of every fmu block's limits: auto
 
 
 @dataclass
@@ -521,15 +524,17 @@ def _parse_simulation(s, W, P) -> SimulationSpec:
             if v < 0:
                 P.append(Problem("seed must be >= 0", W("simulation", "seed")))
             out.seed = int(v)
-    if "fmu_isolation" in s:
-        v = s["fmu_isolation"]
-        if v not in FMU_ISOLATION:
-            P.append(Problem(f"fmu_isolation must be one of {', '.join(FMU_ISOLATION)}, got {v!r}",
-                             W("simulation", "fmu_isolation"),
-                             hint="process runs every fmu block with isolate: auto in its own "
-                                  "process"))
-        else:
-            out.fmu_isolation = v
+    for key, choices, hint in (
+            ("fmu_isolation", FMU_ISOLATION,
+             "process runs every fmu block with isolate: auto in its own process"),
+            ("fmu_limits", FMU_LIMITS, "what an fmu block does with an input or start value "
+             "outside the model description's min/max")):
+        if key in s:
+            if s[key] not in choices:
+                P.append(Problem(f"{key} must be one of {', '.join(choices)}, got {s[key]!r}",
+                                 W("simulation", key), hint=hint))
+            else:
+                setattr(out, key, s[key])
     if "algebraic_loops" in s:
         out.loops = _parse_loops(s["algebraic_loops"], W, P)
     return out

@@ -134,7 +134,8 @@ class Simulation:
             ctx = make_context(self.h, self.h * node.period, stop, sim.seed, node.name,
                                log=self._log(node.name), publish=self._publish(node.name),
                                stop=self._stopper(node.name),
-                               extra={"fmu_isolation": sim.fmu_isolation})
+                               extra={"fmu_isolation": sim.fmu_isolation,
+                                      "fmu_limits": sim.fmu_limits})
             try:
                 node.block.initialize(ctx)
             except CosimError:

@@ -6,7 +6,7 @@ first line ``# yaml-language-server: $schema=../docs/diagram.schema.json``.
 from __future__ import annotations
 
 from .block import REQUIRED
-from .diagram import FMU_ISOLATION, LOOP_KEYS, RECORD_KINDS, SOLVERS
+from .diagram import FMU_ISOLATION, FMU_LIMITS, LOOP_KEYS, RECORD_KINDS, SOLVERS
 from .registry import Registry, default_registry
 
 _NUM = {"type": "number"}
@@ -106,6 +106,9 @@ def diagram_schema(registry: Registry | None = None) -> dict:
                 "seed": {"type": "integer", "minimum": 0},
                 "fmu_isolation": {"enum": list(FMU_ISOLATION),
                                   "description": "default of every fmu block's isolate: auto"},
+                "fmu_limits": {"enum": list(FMU_LIMITS),
+                               "description": "default of every fmu block's limits: auto "
+                                              "(min/max of the model description)"},
                 "algebraic_loops": loops}},
             "parameters": {"type": "object", "description": "shared values, used as $name"},
             "blocks": {"type": "object",

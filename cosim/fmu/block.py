@@ -9,7 +9,7 @@ from pathlib import Path
 from ..diagram import resolve_relative
 from ..block import BASE, CONTINUOUS, RESERVED_NAMES, REQUIRED, Block, Param
 from ..errors import BlockError, DiagramError, ParameterError, Problem
-from . import unpack
+from . import limits, unpack
 from .api import FmiCallError, FmiInstance
 from .events import ModelExchangeEvents
 from .build import BuildError, ensure_built, is_source_folder
@@ -91,6 +91,10 @@ class FmuBlock(ModelExchangeEvents, Block):
         Param("spin", kind="float", default=5e-5, unit="s", low=0.0,
               doc="isolate: process: how long each side spins on the shared-memory counter "
                   "before a blocking wait (0 = block at once)"),
+        Param("limits", kind="choice", default="auto", choices=("auto", *limits.MODES),
+              doc="inputs and start values outside the model description's min/max: warn "
+                  "(once per element), fail, off; auto = the diagram's simulation.fmu_limits, "
+                  "else warn"),
         Param("set_mode", kind="choice", default="multi", choices=("multi", "per_variable"),
               doc="multi = one fmiSet call per type; per_variable = one value reference "
                   "per call (for FMUs that mishandle multi-value calls)"),
@@ -186,6 +190,7 @@ class FmuBlock(ModelExchangeEvents, Block):
         if self._isolated(ctx):
             self._start_host(ctx)
             return
+        self._check_starts(ctx)
         given = getattr(self, "_given_unzip", None)
         try:
             self._unzip = Path(given) if given else unpack.acquire(
@@ -218,6 +223,18 @@ class FmuBlock(ModelExchangeEvents, Block):
             self.terminate()
             raise
 
+    def _check_starts(self, ctx) -> None:
+        mode = self.limits if self.limits != "auto" else \
+            (ctx.extra or {}).get("fmu_limits") or "warn"
+        self._limit_mode = mode
+        self._lim = ()
+        for hard, msg in limits.start_problems(self._label, self._starts + self._input_starts):
+            if hard or mode == "fail":
+                raise ParameterError(msg, "start", hint="set a value inside the range, or "
+                                     "simulation.fmu_limits: warn")
+            if mode == "warn":
+                ctx.warn(msg)
+
     def _initial_inputs(self) -> list:
         """(variable, values) of the inputs whose elements are all driven (not NaN, see
         ports.UNDRIVEN) and valid for their type: the drivers' outputs at t0."""
@@ -230,6 +247,10 @@ class FmuBlock(ModelExchangeEvents, Block):
                 vals = list(lst[off:off + n]) if lst is not None else []
                 off += n
                 if len(vals) == n and all(x == x for x in vals):
+                    b = limits.bounds(v)
+                    if b is not None and not all(limits.inside(x, *b) for x in vals) and \
+                            (b[2] is not None or self._limit_mode == "fail"):
+                        continue                 # reported at the first evaluation
                     try:
                         out.append((v, [conv(x) for x in vals]))
                     except OutOfRange:
@@ -352,6 +373,9 @@ class FmuBlock(ModelExchangeEvents, Block):
             if idle:
                 self._undriven[m.name] = idle
             driven[m.name] = [k not in idle for k in range(m.size)]
+        self._lim = limits.input_entries(self._in_maps, {m.name: getattr(self, m.name)
+                                                         for m in self._in_maps},
+                                         driven, self._limit_mode)
         per = self.set_mode == "per_variable"
         ins = [m for m in self._in_maps if any(driven[m.name])]
         if not self._me:
@@ -444,6 +468,20 @@ class FmuBlock(ModelExchangeEvents, Block):
             if st > 1:
                 raise self._fail(name, st, t, args)
 
+    def _check_limits(self, t: float) -> None:
+        """The bounded driven input elements (precomputed in _bind_inputs) against min/max."""
+        for e in self._lim:
+            x = e[0][e[1]]
+            if not e[2] <= x <= e[3] or e[4] is not None and round(x) not in e[4]:
+                self._limit_hit(e, t)
+
+    def _limit_hit(self, e: tuple, t: float) -> None:
+        msg = limits.input_message(self._label, e, t)
+        if e[5] or self._limit_mode == "fail":
+            raise BlockError(msg, port=e[6].name)
+        self._ctx.warn(msg + " (warned once per element)")
+        self._lim = tuple(x for x in self._lim if x is not e)
+
     def _range_error(self, e: OutOfRange, lst: list, k: int, t: float) -> BlockError:
         port = next((m for m in self._in_maps if getattr(self, m.name) is lst), None)
         where = f"input '{port.name}'" if port else "an input"
@@ -475,6 +513,8 @@ class FmuBlock(ModelExchangeEvents, Block):
             if not self._me:
                 self._pull(t)
             return
+        if self._lim:
+            self._check_limits(t)
         if self._me:
             if self._is_major(t):
                 self._me_major(t)                # events of the step and at t (events.py)
@@ -507,6 +547,8 @@ class FmuBlock(ModelExchangeEvents, Block):
             return
         for lst, seen in self._nft:
             if lst != seen:
+                if self._lim:
+                    self._check_limits(t)
                 self._push(self._push_out, t)
                 break
         self._tv.value = t

@@ -193,7 +193,7 @@ class Host:
         if r == E:
             info = self._get()
             self._relay(info.get("log", ()))
-            raise BlockError(info["message"])
+            raise BlockError(f"block '{self.block.name}': {info['message']}")
         if r == S:                      # the FMU ended the simulation (a normal end)
             self.stopping = self._get()
             self._relay(self.stopping.get("log", ()))

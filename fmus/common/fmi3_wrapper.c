@@ -236,6 +236,34 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
     return fmi3OK;
 }
 
+/* small and 64-bit integers (Int8, UInt8, Int64 = FMI 3.0 Enumeration) through the model's int */
+#define INT_VARIABLES(TYPE)                                                               \
+    fmi3Status fmi3Get##TYPE(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, \
+                             fmi3##TYPE values[], size_t nValues) {                       \
+        GUARD();                                                                          \
+        if (nValues != nvr) return refuse(INST, "fmi3Get" #TYPE, "nValues does not match"); \
+        for (size_t k = 0; k < nvr; k++) {                                                \
+            int v = 0;                                                                    \
+            ModelStatus st = model_get_int(INST->model, vr[k], &v);                       \
+            if (st >= MODEL_ERROR) return result(INST, st, "fmi3Get" #TYPE);              \
+            values[k] = (fmi3##TYPE)v;                                                    \
+        }                                                                                 \
+        return fmi3OK;                                                                    \
+    }                                                                                     \
+    fmi3Status fmi3Set##TYPE(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, \
+                             const fmi3##TYPE values[], size_t nValues) {                 \
+        GUARD();                                                                          \
+        if (nValues != nvr) return refuse(INST, "fmi3Set" #TYPE, "nValues does not match"); \
+        for (size_t k = 0; k < nvr; k++) {                                                \
+            ModelStatus st = model_set_int(INST->model, vr[k], (int)values[k]);           \
+            if (st >= MODEL_ERROR) return result(INST, st, "fmi3Set" #TYPE);              \
+        }                                                                                 \
+        return fmi3OK;                                                                    \
+    }
+INT_VARIABLES(Int8)
+INT_VARIABLES(UInt8)
+INT_VARIABLES(Int64)
+
 /* types the model does not use: only empty requests succeed */
 #define NO_VARIABLES(NAME, TYPE, CONST)                                                  \
     fmi3Status NAME(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,    \
@@ -244,21 +272,15 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
         return nvr ? refuse(INST, #NAME, "the model has no variables of this type") : fmi3OK; \
     }
 NO_VARIABLES(fmi3GetFloat32, fmi3Float32, )
-NO_VARIABLES(fmi3GetInt8, fmi3Int8, )
-NO_VARIABLES(fmi3GetUInt8, fmi3UInt8, )
 NO_VARIABLES(fmi3GetInt16, fmi3Int16, )
 NO_VARIABLES(fmi3GetUInt16, fmi3UInt16, )
 NO_VARIABLES(fmi3GetUInt32, fmi3UInt32, )
-NO_VARIABLES(fmi3GetInt64, fmi3Int64, )
 NO_VARIABLES(fmi3GetUInt64, fmi3UInt64, )
 NO_VARIABLES(fmi3GetString, fmi3String, )
 NO_VARIABLES(fmi3SetFloat32, fmi3Float32, const)
-NO_VARIABLES(fmi3SetInt8, fmi3Int8, const)
-NO_VARIABLES(fmi3SetUInt8, fmi3UInt8, const)
 NO_VARIABLES(fmi3SetInt16, fmi3Int16, const)
 NO_VARIABLES(fmi3SetUInt16, fmi3UInt16, const)
 NO_VARIABLES(fmi3SetUInt32, fmi3UInt32, const)
-NO_VARIABLES(fmi3SetInt64, fmi3Int64, const)
 NO_VARIABLES(fmi3SetUInt64, fmi3UInt64, const)
 NO_VARIABLES(fmi3SetString, fmi3String, const)
 

@@ -131,3 +131,9 @@ def _add_import(fmu: Path, entry: str, line: str) -> None:
             data = zin.read(item.filename)
             zout.writestr(item, (line.encode() + data) if item.filename == entry else data)
     part.replace(fmu)
+
+
+@pytest.fixture(scope="session")
+def gear(tmp_path_factory) -> SimpleNamespace:
+    """tests/cosim/fmu/gear: Enumeration, Int8 and UInt8 inputs, min/max on inputs and k."""
+    return build_test_fmu(tmp_path_factory.mktemp("gear"), PROBE_SRC.parent / "gear", "gear")

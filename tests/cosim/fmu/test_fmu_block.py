@@ -252,7 +252,7 @@ def test_probe_cs_state_event_inside_the_fmu(make, probe):
 def test_block_class_declares_params_with_docs():
     names = [p.name for p in FmuBlock.params]
     assert names == ["path", "kind", "fmi_version", "start", "ports", "feedthrough",
-                     "elements", "optional", "instance_name", "period", "log", "isolate", "timeout", "spin",
+                     "elements", "optional", "instance_name", "period", "log", "isolate", "timeout", "spin", "limits",
                      "set_mode", "event_tolerance"]
     assert all(p.doc for p in FmuBlock.params)
     assert FmuBlock.type_name == "fmu"
