@@ -11,7 +11,9 @@ floor for any Python driver. Loop D: the block with ``isolate: process`` (the FM
 child process, shared-memory counters with a bounded spin, cosim.fmu.handshake): us per
 step and the added cost against loop A (target <= 10 us added); loop E the same with
 ``spin: 0`` (every command wakes the peer through the pipe, the previous protocol).
-``--load N`` repeats D and E with N busy processes running (a loaded machine). Prints the
+Last, the per-run cost of a short diagram with the motor FMU as a sweep worker runs it, with
+and without instance reuse (``cosim.fmu.api.reusing``: the library loaded and the
+component instantiated once, fmiReset between runs). ``--load N`` repeats D and E with N busy processes running (a loaded machine). Prints the
 load average. Builds fmus/dc_motor/build/dc_motor.fmu if needed.
 
     .venv/bin/python bench/fmu_overhead.py [--steps N] [--repeat R] [--load N]
@@ -166,6 +168,28 @@ def loaded(fmu: Path, args, h: float, us_b: float) -> None:
           f"({us_d - us_b:+.2f} us against the idle in-process loop), spin 0 {us_e:7.2f} us/step")
 
 
+def run_repeated(fmu: Path, runs: int, stop: float, reuse: bool) -> float:
+    """Seconds per run of MOTOR_ALONE through cosim.run (trace written), as a worker does."""
+    import contextlib
+
+    import cosim
+    from cosim.fmu import api
+
+    api.free_parked()
+    spec = cosim.check(cosim.loads(MOTOR_ALONE % {"stop": stop, "fmu": str(fmu)}, "motor.yaml"))
+    out = Path(tempfile.mkdtemp(prefix="bench-reuse-"))
+    try:
+        t0 = time.perf_counter()
+        for k in range(runs):
+            with api.reusing() if reuse else contextlib.nullcontext():
+                cosim.run(spec, trace=str(out / f"{k}.mcap"), writer="inline")
+        dt = (time.perf_counter() - t0) / runs
+    finally:
+        api.free_parked()
+        shutil.rmtree(out, ignore_errors=True)
+    return dt
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=60_000)
@@ -201,6 +225,19 @@ def main() -> None:
     us_m = best_m / args.steps * 1e6
     print(f"  diagram run by the master (2 sources + the FMU): {us_m:7.2f} us/step, "
           f"ratio to fmpy direct {us_m / us_d:.2f}x (target <= 1.3x)")
+    from cosim.fmu import unpack
+    keep = unpack.acquire(fmu)                 # unpacked once, as the worker keeps it
+    try:
+        for stop in (0.01, 1.0):
+            runs = 40 if stop < 0.1 else 8
+            fresh = min(run_repeated(fmu, runs, stop, False) for _ in range(args.repeat))
+            reused = min(run_repeated(fmu, runs, stop, True) for _ in range(args.repeat))
+            print(f"sweep-worker runs of the motor diagram, {stop:g} s simulated ({runs} runs, "
+                  f"best of {args.repeat}): fresh load {fresh * 1e3:.2f} ms/run, reused "
+                  f"instance {reused * 1e3:.2f} ms/run, saving {(fresh - reused) * 1e3:.2f} ms "
+                  f"per run ({fresh / reused:.2f}x)")
+    finally:
+        unpack.release(keep)
     stop = 5.0
     py, fm = run_study("python", stop), run_study("fmu", stop)
     print(f"RAC-AFC-KF diagram, {stop:g} s: Python motor {py / stop * 1e3:.1f} ms per simulated s, "

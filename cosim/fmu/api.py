@@ -16,6 +16,13 @@ as :meth:`FmiInstance.free` follows it:
   even free); the component and the callbacks it holds are leaked on purpose (kept
   alive, so a late logger call cannot hit freed memory) and the library is unloaded.
 
+Reuse (a sweep worker's runs, :func:`reusing`): when it is on, :meth:`FmiInstance.free` of
+an instance that terminated cleanly calls fmiReset instead of fmiFreeInstance and parks the
+loaded library with its component; the next FmiInstance of the same unpacked FMU, kind and
+instance name takes it (no library load, no fmiInstantiate): after fmiReset the component
+is in the Instantiated state with its start values, as the FMI standard defines. ``loads``
+counts library loads and ``reuses`` parked components taken.
+
 Logging: the FMU's logger messages go to the block's log (the trace's /log) with their
 status and category, one line each. The FMU is instantiated with logging on (``log``:
 ``warnings``, the default, records messages of status Warning or worse; ``debug`` records
@@ -24,6 +31,8 @@ nothing, not even the reason for an Error or Fatal, while logging is off.
 """
 from __future__ import annotations
 
+import atexit
+import contextlib
 import ctypes
 import itertools
 import os
@@ -44,6 +53,44 @@ _LEVELS = ("debug", "warning", "warning", "error", "error", "info")
 _loaded: dict[str, int] = {}
 _fatal: set[str] = set()
 _leaked: list[Any] = []          # callbacks of components never freed (after Fatal)
+_pool: dict[tuple, list] = {}    # reuse key -> parked (fmpy object, component, env, keep, log)
+_reuse = False
+counts = {"loads": 0, "reuses": 0}
+
+
+@contextlib.contextmanager
+def reusing():
+    """Within: instances that terminate cleanly are reset (fmiReset) and parked instead of
+    freed, and new instances take parked ones. Parked ones stay for the next ``reusing``."""
+    global _reuse
+    before, _reuse = _reuse, True
+    try:
+        yield
+    finally:
+        _reuse = before
+
+
+def free_parked() -> None:
+    """Free every parked component and unload its library (at exit, or when reuse ends)."""
+    for key, parked in list(_pool.items()):
+        del _pool[key]
+        for fmu, c, env, keep, _ in parked:
+            lib = key[0]
+            if lib not in _fatal:
+                fmu._functions[f"{key[1]}FreeInstance"](c)
+            else:
+                _leaked.extend(keep)
+            _sinks.pop(env, None)
+            try:
+                fmu.freeLibrary()
+            finally:
+                _loaded[lib] -= 1
+                if not _loaded[lib]:
+                    del _loaded[lib]
+                    _fatal.discard(lib)
+
+
+atexit.register(free_parked)
 
 # FMU type -> (ctype, getter suffix); setter/getter names are prefix + Get/Set + suffix
 TYPES2 = {"Real": (c_double, "Real"), "Integer": (c_int, "Integer"),
@@ -65,6 +112,10 @@ _env_ids = itertools.count(1)
 
 
 def _fmi2_route(env, instance_name, status, category, message):
+    _route(env, status, category, message)
+
+
+def _route(env, status, category, message):
     sink = _sinks.get(env or 0)
     if sink is not None:
         sink(status, category, message)
@@ -108,6 +159,21 @@ class FmiInstance:
         self.initialized = False
         self._env = next(_env_ids)
         self._keep: list[Any] = []
+        self.key = f"{pathlib.Path(unzipdir).resolve()}/{spec.model_identifier}"
+        self._pool_key = (self.key, self.p, self.cs, instance_name)
+        self._parked = None
+        self.instance_name = instance_name
+        parked = _pool.get(self._pool_key) if _reuse else None
+        while parked:
+            item = parked.pop()
+            if self.key in _fatal:            # never call it again (module doc)
+                _leaked.extend(item[3])
+                continue
+            self._parked = item
+            self.fmu = item[0]
+            self.f = self.fmu._functions
+            counts["reuses"] += 1
+            return
         cls = {(False, True): FMU2Slave, (False, False): FMU2Model,
                (True, True): FMU3Slave, (True, False): FMU3Model}[(spec.fmi3, self.cs)]
         cwd = os.getcwd()                   # fmpy chdirs to the binary and, if loading
@@ -124,9 +190,8 @@ class FmiInstance:
         finally:
             os.chdir(cwd)
         self.f = self.fmu._functions
-        self.instance_name = instance_name
-        self.key = f"{pathlib.Path(unzipdir).resolve()}/{spec.model_identifier}"
         _loaded[self.key] = _loaded.get(self.key, 0) + 1
+        counts["loads"] += 1
 
     @property
     def fatal(self) -> bool:
@@ -193,13 +258,25 @@ class FmiInstance:
         """fmiInstantiate with the logger routed to the block; ``log``: warnings | debug | off."""
         debug_logging = log != "off"
         self._keep_ok = log == "debug"
+        self._log_mode = log
+        parked, self._parked = self._parked, None
+        if parked is not None:
+            _, c, env, keep, mode = parked
+            if mode == log:                   # the reset component, logger and all
+                self.c, self._env, self._keep = c, env, keep
+                _sinks[env] = self._sink
+                return
+            self.f[f"{self.p}FreeInstance"](c)      # other logging: a new component
+            _sinks.pop(env, None)
         name = self.instance_name.encode()
         token = (self.spec.md.guid or "").encode()
         folder = pathlib.Path(self.fmu.unzipDirectory)
         if self.fmi3:
             from fmpy.fmi3 import fmi3IntermediateUpdateCallback, fmi3LogMessageCallback
 
-            logger = fmi3LogMessageCallback(lambda env, st, cat, msg: self._sink(st, cat, msg))
+            logger = fmi3LogMessageCallback(
+                lambda env, st, cat, msg, e=self._env: _route(e, st, cat, msg))
+            _sinks[self._env] = self._sink
             self._keep.append(logger)
             resources = (str(folder / "resources") + "/").encode()
             if self.cs:
@@ -303,16 +380,23 @@ class FmiInstance:
     def free(self) -> None:
         """End the instance as the state machine allows (module doc), unload. Idempotent."""
         c, self.c = self.c, None
+        parked, self._parked = getattr(self, "_parked", None), None
+        if parked is not None and not self.fatal:    # taken from the pool, never used
+            self.f[f"{self.p}FreeInstance"](parked[1])
+            _sinks.pop(parked[2], None)
         if c and not self.fatal:
             try:
                 if self.initialized and self.state in ("ok", "discard"):
                     self.mark(self.f[f"{self.p}Terminate"](c))
             finally:
-                if not self.fatal:
+                if not self.fatal and not self._park(c):
                     self.f[f"{self.p}FreeInstance"](c)
         if c and self.fatal:
             _leaked.extend(self._keep)
         self._keep = []
+        if getattr(self, "_parked_now", False):
+            self.fmu = None                  # the pool owns the library now
+            return
         fmu, self.fmu = getattr(self, "fmu", None), None
         if fmu is not None:
             try:
@@ -323,6 +407,21 @@ class FmiInstance:
                     del _loaded[self.key]
                     _fatal.discard(self.key)
         _sinks.pop(self._env, None)
+
+
+    def _park(self, c) -> bool:
+        """With reuse on: fmiReset a cleanly terminated component and park it (True)."""
+        if not _reuse or self.state != "ok" or not self.initialized or \
+                self.spec.interface.canBeInstantiatedOnlyOncePerProcess:
+            return False
+        if self.f[f"{self.p}Reset"](c) > 1:
+            return False
+        _pool.setdefault(self._pool_key, []).append(
+            (self.fmu, c, self._env, self._keep, self._log_mode))
+        _sinks.pop(self._env, None)
+        self._keep = []
+        self._parked_now = True
+        return True
 
 
 def _text(value) -> str:

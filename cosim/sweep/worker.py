@@ -6,11 +6,13 @@ extends and the files its blocks name (FMUs, maps) to a worker on another machin
 worker writes it once into a temporary folder, keeping the relative layout, and runs the
 diagram from there. FMUs (files, or the FMU built from an FMU source folder) are unpacked
 once per worker process and stay unpacked for its later runs (the worker holds a reference
-to the unpacked folder); each run still loads the FMU's binary and instantiates a fresh
-component, because a run is a fresh ``cosim.run``.
+to the unpacked folder). Its runs reuse FMU instances
+(``cosim.fmu.api.reusing``): an FMU's binary is loaded and instantiated once per worker,
+and between runs the component is reset (fmiReset) instead of freed.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import os
@@ -140,6 +142,14 @@ def _keep_fmus_unpacked(spec) -> None:
                     continue
 
 
+def _fmu_reuse():
+    try:
+        from cosim.fmu.api import reusing
+    except ImportError:               # no fmpy: no FMU can run anyway
+        return contextlib.nullcontext()
+    return reusing()
+
+
 def _line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
@@ -162,7 +172,8 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
             os.close(fd)
             trace = tmp
         try:
-            summary = cosim.run(spec, trace=trace, writer="inline")
+            with _fmu_reuse():
+                summary = cosim.run(spec, trace=trace, writer="inline")
             if not summary.result.completed:
                 out.status, out.error = "incomplete", f"stopped at t = {summary.result.t_end:g} s"
         except cosim.RunError as exc:
