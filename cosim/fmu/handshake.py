@@ -12,9 +12,12 @@ are drained and ignored (the counter decides), and the blocking wait re-reads th
 every ``RECHECK`` s, which bounds the cost of the one race the flag leaves open (both
 sides reading before the other's store is visible). EOF on the pipe is the peer's death.
 
-The spin adapts, as adaptive mutexes do: after a spin that ran out (the peer was not
-running, e.g. on a loaded machine) the next waits block at once, for a number of waits
-that doubles with each further miss (at most ``MAX_SKIP``) and resets on a hit. With
+A side does not spin while the peer's ``sleeping`` flag is set (the peer must be woken
+first, which takes longer than a spin is worth). The spin adapts, as adaptive mutexes do:
+after a spin that ran out while the peer was awake (busy, or not running on a loaded
+machine) the next waits block at once, for a number of waits that doubles with each
+further miss (at most ``MAX_SKIP``) and resets on a hit. A miss because the peer fell
+asleep is not counted: otherwise both sides could lock each other into blocking. With
 ``spin = 0`` every wait blocks at once and every post finds the flag set: one wake-up
 byte per command, the previous protocol.
 """
@@ -69,11 +72,13 @@ class Endpoint:
         want = self.seen + 1
         peer = self.peer
         if peer[0] != want:
-            if self.skip:
+            if peer[2] or not self.spin:
+                pass                   # the peer sleeps: it must be woken first, no spin
+            elif self.skip:
                 self.skip -= 1
-            elif self.spin and not self._spin(want):
+            elif not self._spin(want) and not peer[2]:
                 self.misses = m = min(self.misses * 2 + 1, MAX_SKIP)
-                self.skip = m
+                self.skip = m          # the peer was awake all along: busy or descheduled
             if peer[0] != want and not self._block(want, budget):
                 return None
         self.seen = want

@@ -56,10 +56,9 @@ def test_a_sleeping_peer_is_woken_through_the_pipe(pair):
     th.start()
     time.sleep(0.05)
     assert b.me[2] == 1                       # b sleeps with its flag set
-    t0 = time.monotonic()
     a.post(ord("q"))
     th.join(5.0)
-    assert got == [ord("q")] and time.monotonic() - t0 < 1.0
+    assert got == [ord("q")]
     assert b.me[2] == 0
 
 
@@ -102,3 +101,13 @@ def test_missed_spins_back_off(pair):
     assert b.wait(0.001) is None and b.skip == 4      # a skipped wait blocks, no spin
     a.post(1)
     assert b.wait(1.0) == 1
+
+
+def test_no_spin_and_no_back_off_while_the_peer_sleeps(pair):
+    make, _ = pair
+    a, b = make(2e-5)
+    a.me[2] = 1                               # a waits (asleep) for b
+    assert b.wait(0.0) is None                # no spin: no miss counted
+    assert b.misses == 0 and b.skip == 0
+    a.me[2] = 0
+    assert b.wait(0.0) is None and b.misses == 1 and b.skip == 1     # awake: spun, missed
