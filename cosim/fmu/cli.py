@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from ..errors import CosimError, ParameterError
+from . import limits
 
 
 def _error(message: str) -> None:
@@ -160,8 +161,10 @@ def describe(block, unconnected: dict[str, list[int]] | None = None) -> str:
             where = f"  UNCONNECTED: not written, keeps start {_fmt(starts)}"
         else:
             where = f"  elements {idle} unconnected: not written"
+        ranges = sorted({limits.describe(*b) for b in map(limits.bounds, m.variables) if b})
         lines.append(f"    {m.name} [{m.size}] ({_u(m.unit)}) <- {m.label}, start "
-                     f"{_fmt(starts)}{'' if m.feedthrough else '  (no feedthrough)'}"
+                     f"{_fmt(starts)}{f', range {ranges[0]}' if len(ranges) == 1 else ''}"
+                     f"{'' if m.feedthrough else '  (no feedthrough)'}"
                      f"{'  (discrete)' if m.discrete else ''}{where}")
     lines.append("  outputs:")
     for m in block._out_maps:

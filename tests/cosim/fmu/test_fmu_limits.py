@@ -120,3 +120,12 @@ def test_bad_setting_is_one_line_exit_2(tmp_path, gear):
     assert proc.returncode == 2
     (line,) = proc.stderr.strip().splitlines()
     assert "d.yaml:2" in line and "fmu_limits must be one of warn, fail, off, got 'maybe'" in line
+
+
+def test_fmu_info_shows_the_ranges(gear, capsys):
+    from cosim.cli import main
+    assert main(["fmu", "info", str(gear.fmu3)]) == 0
+    out = capsys.readouterr().out
+    assert "    w [1] (any) <- w, start 0, range 0..10" in out
+    assert "    gear [1] (any) <- gear, start 1, range one of 1, 3" in out
+    assert "    u8 [1] (any) <- u8, start 0  (discrete)" in out        # no min/max: none shown
