@@ -116,16 +116,16 @@ simulation: {step: 0.001, stop_time: %(stop)r, solver: rk4}
 blocks:
   cmd: {type: sine, params: {amplitude: [1.0, 1.0]}}
   speed: {type: ramp, params: {slope: [0.5, 0.5]}}
-  motor: {type: fmu, params: {path: %(fmu)r, kind: cs, start: {tau_i: 0.01}}}
+  motor: {type: fmu, params: {path: %(fmu)r, kind: cs, start: {tau_i: 0.01}, isolate: %(iso)s}}
 connections: [cmd.y -> motor.command, speed.y -> motor.omega]
 """
 
 
-def run_master(fmu: Path, steps: int, h: float) -> float:
+def run_master(fmu: Path, steps: int, h: float, iso: str = "none") -> float:
     """The motor FMU alone in a diagram run by the master (sources included)."""
     import cosim
     sim = cosim.Simulation(cosim.check(cosim.loads(MOTOR_ALONE % {"stop": steps * h,
-                                                                   "fmu": str(fmu)},
+                                                                   "fmu": str(fmu), "iso": iso},
                                                    "motor.yaml")))
     t0 = time.perf_counter()
     sim.run()
@@ -176,7 +176,8 @@ def run_repeated(fmu: Path, runs: int, stop: float, reuse: bool) -> float:
     from cosim.fmu import api
 
     api.free_parked()
-    spec = cosim.check(cosim.loads(MOTOR_ALONE % {"stop": stop, "fmu": str(fmu)}, "motor.yaml"))
+    spec = cosim.check(cosim.loads(MOTOR_ALONE % {"stop": stop, "fmu": str(fmu), "iso": "none"},
+                                   "motor.yaml"))
     out = Path(tempfile.mkdtemp(prefix="bench-reuse-"))
     try:
         t0 = time.perf_counter()
@@ -225,6 +226,13 @@ def main() -> None:
     us_m = best_m / args.steps * 1e6
     print(f"  diagram run by the master (2 sources + the FMU): {us_m:7.2f} us/step, "
           f"ratio to fmpy direct {us_m / us_d:.2f}x (target <= 1.3x)")
+    def per_step(iso: str) -> float:        # start-up (the child process) subtracted
+        short = 100
+        return min(run_master(fmu, args.steps, h, iso) - run_master(fmu, short, h, iso)
+                   for _ in range(args.repeat)) / (args.steps - short) * 1e6
+    us_mn, us_mi = per_step("none"), per_step("process")
+    print(f"  the same diagram, start-up subtracted: in-process {us_mn:7.2f} us/step, "
+          f"isolate: process {us_mi:7.2f} us/step, {us_mi - us_mn:+.2f} us added")
     from cosim.fmu import unpack
     keep = unpack.acquire(fmu)                 # unpacked once, as the worker keeps it
     try:
