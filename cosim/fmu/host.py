@@ -16,10 +16,10 @@ the next command, so doStep overlaps the rest of the diagram. A failure is still
 with the doStep's own time.
 
 The parent never waits in foreign code: it spins on the answer counter, then polls the
-pipe. A child that dies (EOF on the pipe) or stays silent longer than ``timeout`` (wall seconds per command) ends the
-run with one BlockError naming the block, the FMI call and the simulated time. After a
-first 50 ms slice of waiting the parent wraps the SIGINT/SIGTERM handlers: a signal then
-kills the stuck child and ends the run. The child has PR_SET_PDEATHSIG (dies with the
+pipe. A child that dies (EOF on the pipe) or stays silent longer than ``timeout`` (wall
+seconds per command) ends the run with one BlockError naming the block, the FMI call and
+the simulated time. After a first 50 ms slice of waiting the parent wraps the
+SIGINT/SIGTERM handlers: a signal then kills the stuck child and ends the run. The child has PR_SET_PDEATHSIG (dies with the
 parent) and its own session (a terminal Ctrl-C goes to the parent only). The parent owns
 the unzip folder (cosim.fmu.unpack), so a child crash cannot leave it behind.
 """

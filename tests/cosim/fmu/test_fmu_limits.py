@@ -36,7 +36,8 @@ def test_warn_once_per_element_by_default(make, gear, which):
     assert b.y == [12.0 + 100.0]                 # the value still reaches the FMU
     ins["i8"][0] = -101.0
     b.output(0.001)
-    assert len(warnings(b)) == 2 and "input 'i8'" in warnings(b)[1] and "(-100..100)" in warnings(b)[1]
+    ws = warnings(b)
+    assert len(ws) == 2 and "input 'i8'" in ws[1] and "(-100..100)" in ws[1]
 
 
 def test_fail_stops_with_one_line_naming_port_value_and_range(make, gear):
