@@ -125,6 +125,11 @@ class FmuBlock(ModelExchangeEvents, Block):
         starts = resolve_starts(spec, self.start)
         self._starts = [(v, vals) for v, vals in starts if v.causality != "input"]
         self._input_starts = [(v, vals) for v, vals in starts if v.causality == "input"]
+        self._start_problems = limits.start_problems(spec.label, starts)
+        for hard, msg in self._start_problems:
+            if hard or self.limits == "fail":
+                raise ParameterError(msg, "start", hint="use one of the enumeration's items"
+                                     if hard else "set a value inside the range, or limits: warn")
         self._inputs = tuple(m.port() for m in ins)
         self._outputs = tuple(m.port() for m in outs)
         if spec.kind == "cs":
@@ -228,10 +233,10 @@ class FmuBlock(ModelExchangeEvents, Block):
             (ctx.extra or {}).get("fmu_limits") or "warn"
         self._limit_mode = mode
         self._lim = ()
-        for hard, msg in limits.start_problems(self._label, self._starts + self._input_starts):
-            if hard or mode == "fail":
-                raise ParameterError(msg, "start", hint="set a value inside the range, or "
-                                     "simulation.fmu_limits: warn")
+        for _, msg in self._start_problems:      # the hard ones failed in check()
+            if mode == "fail":
+                raise DiagramError(Problem(msg, block=self.name, hint="set a value inside "
+                                           "the range, or simulation.fmu_limits: warn"))
             if mode == "warn":
                 ctx.warn(msg)
 

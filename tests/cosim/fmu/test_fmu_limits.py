@@ -130,3 +130,16 @@ def test_fmu_info_shows_the_ranges(gear, capsys):
     assert "    w [1] (any) <- w, start 0, range 0..10" in out
     assert "    gear [1] (any) <- gear, start 1, range one of 1, 3" in out
     assert "    u8 [1] (any) <- u8, start 0  (discrete)" in out        # no min/max: none shown
+
+
+@pytest.mark.parametrize("sim,extra,where", [
+    (", fmu_limits: fail", ", start: {k: -1}", "block 'g': FMU"),
+    ("", ", start: {k: -1}, limits: fail", "d.yaml:6:"),
+    ("", ", start: {gear: 2}", "d.yaml:6:"),
+])
+def test_start_value_failures_are_one_line_exit_2(tmp_path, gear, sim, extra, where):
+    proc, _ = run(tmp_path, DIAGRAM.format(sim=sim, fmu=gear.fmu2, extra=extra))
+    assert proc.returncode == 2, proc.stderr
+    (line,) = proc.stderr.strip().splitlines()
+    assert where in line and "block 'g'" in line and "is outside the range the model " \
+        "description gives" in line and "(hint: " in line, line
