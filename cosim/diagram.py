@@ -35,7 +35,8 @@ SIGNAL_KEYS = ("signal", "as", "topic", "frame", "parent", "child", "fields")
 SOLVERS = tuple(METHODS)  # ("euler", "rk4", "bs3"): the methods cosim.solvers defines
 RECORD_KINDS = ("signal", "pose2d", "transform2d")
 _NAME = r"[A-Za-z_][A-Za-z0-9_]*"
-_END = re.compile(rf"^\s*({_NAME})\.({_NAME})\s*(?:\[\s*([^\]]*)\s*\])?\s*$")
+_PATH = rf"{_NAME}(?:\.{_NAME})*"   # a block inside subsystems: robot.plant
+_END = re.compile(rf"^\s*({_PATH})\.({_NAME})\s*(?:\[\s*([^\]]*)\s*\])?\s*$")
 
 
 @dataclass(frozen=True)
@@ -146,6 +147,7 @@ class DiagramSpec:
     modules: list["ModuleRef"] = field(default_factory=list)  # user blocks (``modules:``)
     allow_modules: bool = True  # False: refuse ``modules:`` (``--no-modules``)
     module_types: dict[str, str] = field(default_factory=dict)  # type -> module, once loaded
+    subsystems: dict[str, Any] = field(default_factory=dict)  # path -> SubsystemInfo (flattened)
 
     def where(self, *path) -> Location | None:
         return self.marks.get(tuple(path))
@@ -179,20 +181,22 @@ def step_count(spec: "DiagramSpec") -> tuple[int, Problem | None]:
 
 # ---------------------------------------------------------------------------------------
 def load(path: str | Path, overrides: list[str] | None = None) -> DiagramSpec:
-    """Read a diagram file (following ``extends``), apply ``--set`` overrides, check it."""
-    data, marks, texts = _load_with_bases(Path(path), [])
-    if overrides:
-        apply_overrides(data, marks, overrides)
-    return parse(data, marks, str(path), texts)
+    """Read a diagram file (following ``extends``, flattening subsystems), apply ``--set``
+    overrides, check it."""
+    data, marks, texts = load_data(Path(path), [])
+    data, marks, tree = _flatten(data, marks, str(path), overrides, texts)
+    spec = parse(data, marks, str(path), texts)
+    spec.subsystems = tree
+    return spec
 
 
 def load_merged(path: str | Path, overrides: list[str] | None = None) -> dict:
-    """The diagram as one plain mapping: ``extends`` merged in and overrides applied (what
-    :func:`load` parses); ``yaml.safe_dump`` of it is a standalone, fully resolved diagram."""
-    data, marks, _ = _load_with_bases(Path(path), [])
-    if overrides:
-        apply_overrides(data, marks, overrides)
-    return data
+    """The diagram as one plain mapping: ``extends`` merged in, subsystems flattened and
+    overrides applied (what :func:`load` parses); ``yaml.safe_dump`` of it is a standalone,
+    fully resolved diagram."""
+    from .subsystem import plain
+    data, marks, texts = load_data(Path(path), [])
+    return plain(_flatten(data, marks, str(path), overrides, texts)[0])
 
 
 def loads(text: str, file: str = "<diagram>", overrides: list[str] | None = None) -> DiagramSpec:
@@ -200,12 +204,19 @@ def loads(text: str, file: str = "<diagram>", overrides: list[str] | None = None
     data, marks = load_text(text, file)
     texts = {file: text}
     data, marks = _resolve_extends(data, marks, Path(file).parent, [file], texts)
-    if overrides:
-        apply_overrides(data, marks, overrides)
-    return parse(data, marks, file, texts)
+    data, marks, tree = _flatten(data, marks, file, overrides, texts)
+    spec = parse(data, marks, file, texts)
+    spec.subsystems = tree
+    return spec
 
 
-def _load_with_bases(path: Path, chain: list[str]) -> tuple[dict, Marks, dict[str, str]]:
+def _flatten(data, marks, file, overrides, texts):
+    from .subsystem import flatten   # builds on this module: imported when used
+    return flatten(data, marks, file, list(overrides or []), texts)
+
+
+def load_data(path: Path, chain: list[str]) -> tuple[dict, Marks, dict[str, str]]:
+    """A diagram file as plain data with its ``extends`` merged in: (data, marks, texts)."""
     path = Path(os.path.normpath(path))
     data, marks, text = load_file(path)
     texts = {str(path): text}
@@ -232,7 +243,7 @@ def _resolve_extends(data, marks, folder: Path, chain, texts):
                                    hint=f"paths are relative to {folder or '.'}: "
                                         f"looked for {base_path}"))
     try:
-        bdata, bmarks, btexts = _load_with_bases(base_path, chain)
+        bdata, bmarks, btexts = load_data(base_path, chain)
     except DiagramError as exc:  # a base that is no diagram file: say which line named it
         if any(p.where and p.where.line for p in exc.problems):
             raise
@@ -316,13 +327,15 @@ def _copy_marks(src: Marks, dst: Marks, prefix: tuple) -> None:
 
 
 # ---------------------------------------------------------------------------------------
-def apply_overrides(data: dict, marks: Marks, overrides: list[str]) -> None:
+def apply_overrides(data: dict, marks: Marks, overrides: list[str],
+                    labels: list[str] | None = None) -> None:
     """Apply ``--set KEY=VALUE``: ``blk.param=3``, ``simulation.step=1e-4``,
     ``parameters.robot.m=40``, ``blk.sample_time=0.01``, or a whole block
-    ``blk={type: fmu, params: {...}}`` (replaced). Values are read as YAML."""
+    ``blk={type: fmu, params: {...}}`` (replaced). Values are read as YAML. ``labels``: how
+    each item is named in errors (default ``--set ITEM``)."""
     problems = []
-    for item in overrides:
-        where = Location(f"--set {item}")
+    for n, item in enumerate(overrides):
+        where = Location(labels[n] if labels else f"--set {item}")
         key, eq, raw = item.partition("=")
         parts = [p for p in key.strip().split(".") if p]
         if not eq or not parts:
@@ -330,7 +343,7 @@ def apply_overrides(data: dict, marks: Marks, overrides: list[str]) -> None:
                                     where))
             continue
         try:
-            value, _ = load_text(raw, f"--set {item}")
+            value, _ = load_text(raw, where.file)
         except DiagramError as exc:
             problems.extend(exc.problems)
             continue
@@ -383,7 +396,7 @@ def parse(data: Any, marks: Marks, file: str, texts: dict[str, str] | None = Non
     Problems that leave the structure usable are kept in ``spec.problems`` (the validator
     reports them together with its own); only an unusable structure raises here."""
     P: list[Problem] = []
-    W = _Where(marks, file)
+    W = Where(marks, file)
     if not isinstance(data, dict):
         raise DiagramError(Problem("a diagram must be a mapping", Location(file)))
     _unknown_keys(data, TOP_KEYS, (), W, P, "top-level key")
@@ -397,7 +410,7 @@ def parse(data: Any, marks: Marks, file: str, texts: dict[str, str] | None = Non
         P.append(Problem("parameters must be a mapping of shared values", W("parameters")))
         params = {}
     blocks = _parse_blocks(data.get("blocks"), params, W, P)
-    conns = _parse_connections(data.get("connections") or [], W, P)
+    conns = parse_connections(data.get("connections") or [], W, P)
     record = _parse_record(data.get("record"), W, P)
     spec = DiagramSpec(name, file, sim, params, blocks, conns, record, texts or {}, marks, P)
     spec.modules = _parse_modules(data.get("modules"), W, P)
@@ -436,7 +449,7 @@ def _parse_modules(m, W, P) -> list[ModuleRef]:
     return out
 
 
-class _Where:
+class Where:
     """``W(*path)``: where a value stands; ``W.key(*path)``: where its key stands."""
 
     def __init__(self, marks: Marks, file: str):
@@ -622,7 +635,7 @@ def _parse_blocks(b, params, W, P) -> dict[str, BlockSpec]:
         return out
     for name, spec in b.items():
         path = ("blocks", name)
-        if not isinstance(name, str) or not re.fullmatch(_NAME, name):
+        if not isinstance(name, str) or not re.fullmatch(_PATH, name):
             P.append(Problem(f"block name {name!r} must be an identifier (letters, digits, _)",
                              W(*path)))
             continue
@@ -638,7 +651,7 @@ def _parse_blocks(b, params, W, P) -> dict[str, BlockSpec]:
                              hint="e.g. type: gain; `cosim blocks` lists the types"))
             continue
         raw = spec.get("params") or {}
-        raw = _merge_param_sources(raw, params, path + ("params",), W, P, name)
+        raw = merge_param_sources(raw, params, path + ("params",), W, P, name)
         here = W(*path, "params") if (path + ("params",)) in W.marks else W.key(*path)
         pw = {k: W.marks.get(path + ("params", k), here) for k in raw}
         pw.update({(k, KEY): W.marks.get(path + ("params", k, KEY), pw[k]) for k in raw})
@@ -687,7 +700,7 @@ def resolve_relative(value: str | os.PathLike) -> Path:
     return (Path(base) if base is not None else Path.cwd()) / p
 
 
-def _merge_param_sources(raw, params, path, W, P, name) -> dict:
+def merge_param_sources(raw, params, path, W, P, name) -> dict:
     raw = resolve_refs(raw, params, path, W, P)
     if isinstance(raw, dict):
         return raw
@@ -740,7 +753,9 @@ def _parse_selection(sel: str) -> Selection:
     return Selection(idx, text=s)
 
 
-def _parse_connections(c, W, P) -> list[ConnectionSpec]:
+def parse_connections(c, W, P, src_end=parse_endpoint, dst_end=parse_endpoint
+                       ) -> list[ConnectionSpec]:
+    """The connection strings; ``src_end``/``dst_end`` parse each end (ValueError: bad)."""
     out = []
     if not isinstance(c, list):
         P.append(Problem("connections must be a list of 'src.port -> dst.port' strings",
@@ -754,8 +769,8 @@ def _parse_connections(c, W, P) -> list[ConnectionSpec]:
             continue
         left, _, right = item.partition("->")
         try:
-            src = parse_endpoint(left)
-            dsts = [parse_endpoint(d) for d in right.split(",")]
+            src = src_end(left)
+            dsts = [dst_end(d) for d in right.split(",")]
         except ValueError as exc:
             P.append(Problem(f"connection {item!r}: {exc}", where))
             continue

@@ -126,7 +126,7 @@ def _record_entry(out, seen, nodes, block, port, s: SignalSpec, P) -> None:
                              hint=f"indices are 0-based: 0 to {n - 1}"))
             return
     suffix = "/" + "_".join(map(str, indices)) if indices is not None else ""
-    topic = s.topic or f"/{block}/{port}{suffix}" + ("" if kind == "signal" else f"/{kind}")
+    topic = s.topic or f"/{block.replace('.', '/')}/{port}{suffix}" + ("" if kind == "signal" else f"/{kind}")
     if topic in seen:
         if s.signal is not None:
             P.append(Problem(f"topic {topic!r} recorded twice", s.where,

@@ -1,6 +1,8 @@
 """``cosim explain`` / ``cosim validate --schedule``: execution order and one-step delays."""
 from __future__ import annotations
 
+import os
+
 from .model import Model
 from .schedule import compile_plan
 
@@ -37,9 +39,33 @@ def explain(model: Model) -> str:
         lines.append("then integration of " + ", ".join(f"{n.name} ({n.n_states} states)"
                                                         for n in states)
                      + "; re-evaluated at each solver stage: " + ", ".join(staged))
+    lines.extend(hierarchy(model.spec))
     lines.append("one-step delays and held signals:")
     if plan.delays:
         lines.extend(f"  - {d}" for d in plan.delays)
     else:
         lines.append("  none: every signal is used at the time it is computed")
     return "\n".join(lines)
+
+
+def hierarchy(spec) -> list[str]:
+    """The included sub-diagrams as an indented tree (nothing for a flat diagram)."""
+    if not spec.subsystems:
+        return []
+    out = ["subsystems (flattened; blocks named path.block):"]
+    for path, info in sorted(spec.subsystems.items()):
+        depth = path.count(".")
+        blocks = [b for b in spec.blocks if b.startswith(path + ".")
+                  and "." not in b[len(path) + 1:]]
+        ins = ", ".join(info.inports) or "none"
+        outs = ", ".join(info.outports) or "none"
+        out.append(f"  {'  ' * depth}{path} ({info.type}: {_rel(info.file)}; in: {ins}; out: {outs})"
+                   + (f": {', '.join(b[len(path) + 1:] for b in blocks)}" if blocks else ""))
+    return out
+
+
+def _rel(file: str) -> str:
+    try:
+        return os.path.relpath(file)
+    except ValueError:   # another drive (Windows)
+        return file

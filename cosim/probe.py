@@ -14,7 +14,7 @@ class Probe:
         self.h = sim.h
         bufs = []
         for s in self.signals:
-            blk, _, port = s.partition(".")
+            blk, _, port = s.rpartition(".")   # robot.plant.pose: block robot.plant
             bufs.append(sim.buffer(blk, port))
         self._sizes = [len(b) for b in bufs]
         self.rows: list[tuple] = []

@@ -8,6 +8,7 @@ from __future__ import annotations
 from .block import REQUIRED
 from .diagram import FMU_ISOLATION, LOOP_KEYS, RECORD_KINDS, SOLVERS
 from .registry import Registry, default_registry
+from .subsystem import SUBSYSTEM
 
 _NUM = {"type": "number"}
 
@@ -60,20 +61,29 @@ def diagram_schema(registry: Registry | None = None) -> dict:
             "if": {"properties": {"type": {"const": name}}, "required": ["type"]},
             "then": {"properties": {"params": params}},
         })
+    block_variants.append({
+        "if": {"properties": {"type": {"const": SUBSYSTEM}}, "required": ["type"]},
+        "then": {"properties": {"params": {"type": "object", "required": ["diagram"],
+                                           "properties": {"diagram": {
+                                               "type": "string",
+                                               "description": "the sub-diagram file"}}}}}})
     sample_time = {"anyOf": [{"type": "number", "minimum": -1},
                              {"type": "array", "items": _NUM, "minItems": 2, "maxItems": 2}],
                    "description": "0 continuous, -1 every step (discrete), else a period [s] "
                                   "or [period, offset]"}
     block = {"type": "object", "required": ["type"], "additionalProperties": False,
-             "properties": {"type": {"enum": reg.names(), "description": "block type"},
+             "properties": {"type": {"enum": reg.names() + [SUBSYSTEM],
+                                     "description": "block type (a name registered under "
+                                                    "subsystems: is not listed)"},
                             "params": {}, "sample_time": sample_time,
                             "doc": {"type": "string"}},
              "allOf": block_variants}
-    endpoint = r"^[A-Za-z_]\w*\.[A-Za-z_]\w*(\[[0-9:, ]+\])?$"
-    conn = {"type": "string",
-            "pattern": r"^\s*[A-Za-z_]\w*\.[A-Za-z_]\w*(\[[0-9:, ]+\])?\s*->\s*"
-                       r"[A-Za-z_]\w*\.[A-Za-z_]\w*(\[[0-9:, ]+\])?"
-                       r"(\s*,\s*[A-Za-z_]\w*\.[A-Za-z_]\w*(\[[0-9:, ]+\])?)*\s*$"}
+    path = r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*"   # a block, or robot.plant inside a subsystem
+    sel = r"(\[[0-9:, ]+\])?"
+    endpoint = rf"^{path}\.[A-Za-z_]\w*{sel}$"
+    end = rf"{path}{sel}"    # bare: an inport or outport of a sub-diagram
+    conn = {"type": "string", "pattern": rf"^\s*{end}\s*->\s*{end}(\s*,\s*{end})*\s*$"}
+    names = {"type": "array", "items": {"type": "string", "pattern": r"^[A-Za-z_]\w*$"}}
     signal = {"anyOf": [{"type": "string", "pattern": endpoint},
                         {"type": "object", "required": ["signal"], "additionalProperties": False,
                          "properties": {"signal": {"type": "string"},
@@ -108,6 +118,10 @@ def diagram_schema(registry: Registry | None = None) -> dict:
                                   "description": "default of every fmu block's isolate: auto"},
                 "algebraic_loops": loops}},
             "parameters": {"type": "object", "description": "shared values, used as $name"},
+            "inports": dict(names, description="a sub-diagram's inputs (see subsystems.md)"),
+            "outports": dict(names, description="a sub-diagram's outputs"),
+            "subsystems": {"type": "object", "additionalProperties": {"type": "string"},
+                           "description": "block type name -> sub-diagram file"},
             "blocks": {"type": "object",
                        "additionalProperties": {"anyOf": [block, {"type": "null"}]}},
             "connections": {"type": "array", "items": conn},
