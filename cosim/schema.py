@@ -63,7 +63,7 @@ def diagram_schema(registry: Registry | None = None) -> dict:
         })
     block_variants.append({
         "if": {"properties": {"type": {"const": SUBSYSTEM}}, "required": ["type"]},
-        "then": {"properties": {"params": {"type": "object", "required": ["diagram"],
+        "then": {"properties": {"params": {"type": "object",
                                            "properties": {"diagram": {
                                                "type": "string",
                                                "description": "the sub-diagram file"}}}}}})
