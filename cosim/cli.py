@@ -39,6 +39,9 @@ EXAMPLES = {
     "run": "cosim run diagrams/demo.yaml -o traces/demo.mcap --set parameters.kp=60",
     "validate": "cosim validate diagrams/*.yaml --schedule",
     "explain": "cosim explain diagrams/demo.yaml",
+    "ssp": "cosim ssp export diagrams/fmu/robot_all_fmu.yaml -o robot.ssp",
+    "ssp export": "cosim ssp export diagrams/fmu/robot_all_fmu.yaml -o robot.ssp",
+    "ssp import": "cosim ssp import robot.ssp -o robot.yaml  # then: cosim run robot.ssp",
     "blocks": "cosim blocks transfer_fn",
     "schema": "cosim schema -o diagram.schema.json",
     "examples": "cosim examples my-study && cosim run my-study/diagrams/demo.yaml",
@@ -170,6 +173,9 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     k.add_argument("shell", choices=("bash", "zsh", "tcsh"), help="the shell")
     k.set_defaults(func=cmd_completion)
 
+    from .ssp.cli import register as register_ssp
+    register_ssp(sub, _add)
+
     _register_plugins(sub, plugins)
     _polish(p, type(sub))
     return p
@@ -247,6 +253,9 @@ def _load_model(path: str, overrides: list[str], stop_time: float | None = None,
                 no_modules: bool = False):
     from .diagram import load
     from .elaborate import elaborate
+    if str(path).endswith(".ssp"):   # an SSP package: imported into a temporary folder
+        from .ssp.importer import diagram_for_run
+        path = str(diagram_for_run(path))
     spec = load(path, _sets(overrides, stop_time))
     spec.allow_modules = not no_modules
     return elaborate(spec)

@@ -156,6 +156,20 @@ class FmuBlock(ModelExchangeEvents, Block):
             names += [state.name] if n == 1 else [f"{state.name}[{k + 1}]" for k in range(n)]
         return names
 
+    def structure(self) -> dict:
+        """What an exporter needs (SSP): the .fmu file, its kind, each port's FMU variables
+        in element order as (name, type) and the start values set (name, type, value)."""
+        ports = {m.name: [(v.name, v.type) for v in m.variables]
+                 for m in self._in_maps + self._out_maps}
+        arrays = [m.name for m in self._in_maps + self._out_maps if m.size != len(m.variables)]
+        starts = [(v.name, v.type, vals[0] if len(vals) == 1 else list(vals))
+                  for v, vals in self._starts + self._input_starts]
+        params = [(v.name, v.type) for v in self._spec.md.modelVariables
+                  if v.causality == "parameter"]
+        return {"file": self._spec.path, "kind": self._spec.kind, "ports": ports,
+                "inputs": [m.name for m in self._in_maps], "arrays": arrays,
+                "starts": starts, "parameters": params}
+
     def hint_for_port(self, name: str, want_input: bool) -> str | None:
         """Help text when a diagram uses a port this FMU block does not have.
 
