@@ -5,7 +5,7 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup study test bench clean
+.PHONY: setup study test bench export-examples clean
 
 $(BIN)/cosim: pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -27,6 +27,13 @@ bench: setup
 	$(BIN)/python bench/robot_blocks.py
 	$(BIN)/python bench/fmu_overhead.py
 	$(BIN)/python bench/planner_compare.py
+	$(BIN)/python bench/subsystem_overhead.py
+	$(BIN)/python bench/export_overhead.py
+
+# the paper's RAC-AFC controller as an FMU, and the all-FMU robot as an SSP (build outputs)
+export-examples: setup
+	$(BIN)/cosim fmu export diagrams/paper/subsystems/rac_afc.yaml -o build/rac_afc.fmu --force
+	$(BIN)/cosim ssp export diagrams/fmu/robot_all_fmu.yaml -o build/robot.ssp --force
 
 clean:
 	rm -rf $(VENV) traces reports

@@ -231,6 +231,21 @@ class Simulation:
         return RunResult(done, max(0, done - 1) * self.h, completed, reason,
                          time.perf_counter() - t0, list(self.warnings), stats)
 
+    # -- stepping from outside (a host such as an exported FMU) ---------------------------
+    def start(self) -> None:
+        """Initialize and build the step loop, for :meth:`steps` instead of :meth:`run`."""
+        self.initialize()
+        self._run_steps = self._compile() if self._generated else self._run_chunk
+
+    def steps(self, k0: int, k1: int, last: int) -> None:
+        """Major steps ``k0`` .. ``k1 - 1``; step ``last`` computes outputs only (no update,
+        no integration), as the run's final step does."""
+        self._run_steps(k0, k1, last)
+
+    def finish(self) -> None:
+        """Terminate the blocks (after :meth:`start`)."""
+        self._terminate()
+
     def _final_step(self, exc: StopRun) -> int:
         """After ctx.stop(reason, t_end): the outputs at t_end (redone if the stop came in
         that step's output phase) are computed and recorded; returns the steps done."""

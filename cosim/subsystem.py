@@ -38,6 +38,8 @@ class SubsystemInfo:
     type: str                     # subsystem, or the registered name
     inports: list[str] = field(default_factory=list)
     outports: dict[str, Endpoint] = field(default_factory=dict)   # -> flat source
+    inport_targets: dict[str, list[tuple[Endpoint, Selection | None]]] = field(
+        default_factory=dict)   # flat destination, and the inport's elements it takes
 
 
 def flatten(data: dict, marks: Marks, file: str, overrides=(), texts=None
@@ -258,7 +260,8 @@ def _include(name, b, data, marks, W, params, registered, chain, fwd, prefix, tr
             (_prefix_text(s, name), smarks.get(("connections", c_i))))
     tree[prefix + name] = SubsystemInfo(
         prefix + name, str(path), b.get("type"), list(ins),
-        {o: _prefixed(src, prefix + name) for o, (src, _) in outs.items()})
+        {o: _prefixed(src, prefix + name) for o, (src, _) in outs.items()},
+        {i: [(_prefixed(d, prefix + name), sel) for d, sel, _ in ts] for i, ts in ins.items()})
     return inner, smarks, ins, outs
 
 

@@ -27,7 +27,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("fmu", help="build and inspect FMUs",
                               description="Build FMUs from FMU source folders and show FMUs "
                                           "as the fmu block sees them.")
-    sub = p.add_subparsers(dest="fmu_command", metavar="{build,info}")
+    sub = p.add_subparsers(dest="fmu_command", metavar="{build,info,export}")
     sub.required = True
     b = sub.add_parser("build", help="build the FMUs of an FMU source folder",
                        description="Compile an FMU source folder (modelDescription*.xml + "
@@ -47,6 +47,25 @@ def register(subparsers) -> None:
     i.add_argument("--fmi", choices=["auto", "2", "3"], default="auto",
                    help="variant of a source folder")
     i.set_defaults(func=cmd_info)
+    e = sub.add_parser("export", help="export a diagram with inports/outports as an FMU",
+                       description="Write an FMI 2.0 co-simulation FMU (Python-hosted, "
+                                   "pythonfmu) whose inputs and outputs are the diagram's "
+                                   "inports and outports and whose parameters are its "
+                                   "numeric parameters; each doStep advances the diagram.",
+                       epilog="example:\n  cosim fmu export diagrams/paper/subsystems/"
+                              "rac_afc.yaml -o rac_afc.fmu",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    e.add_argument("diagram", help="diagram YAML file with inports and outports")
+    e.add_argument("-o", "--output", required=True, help="the .fmu file to write")
+    e.add_argument("--force", action="store_true", help="overwrite an existing output")
+    e.set_defaults(func=cmd_export)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from ..export.fmu import export_fmu
+    out = export_fmu(args.diagram, args.output, args.force)
+    print(f"{out}: FMI 2.0 co-simulation FMU of {args.diagram}")
+    return 0
 
 
 def cmd_build(args: argparse.Namespace) -> int:
