@@ -232,6 +232,17 @@ class Simulation:
         return RunResult(done, max(0, done - 1) * self.h, completed, reason,
                          time.perf_counter() - t0, list(self.warnings), stats)
 
+    # -- stepping from outside (a host such as an exported FMU, or cosim.linearize) -------
+    def start(self) -> None:
+        """Initialize and build the step loop, for :meth:`steps` instead of :meth:`run`."""
+        self.initialize()
+        self._run_steps = self._compile() if self._generated else self._run_chunk
+
+    def steps(self, k0: int, k1: int, last: int) -> None:
+        """Major steps ``k0`` .. ``k1 - 1``; step ``last`` computes outputs only (no update,
+        no integration), as the run's final step does."""
+        self._run_steps(k0, k1, last)
+
     def run_to(self, k: int) -> None:
         """Initialize and run the interpreted steps 0..k: the outputs at t = k h computed,
         the states at t = k h, the blocks left initialized (for tools that then evaluate the
@@ -240,7 +251,7 @@ class Simulation:
         self._run_chunk(0, k + 1, k)
 
     def terminate(self) -> None:
-        """Terminate every block (after :meth:`run_to`)."""
+        """Terminate every block (after :meth:`start` or :meth:`run_to`)."""
         self._terminate()
 
     def _final_step(self, exc: StopRun) -> int:
