@@ -33,6 +33,7 @@ PLUGIN_HELP = {
     "fmu": "build and inspect FMUs",
     "report": "run the paper's controller comparison, write tables and figures",
     "plan": "plan a path through a roundabout (no simulation)",
+    "draw": "draw a diagram as a picture (.svg, .png, .html)",
 }
 # One example per command, shown at the end of its --help.
 EXAMPLES = {
@@ -54,6 +55,7 @@ EXAMPLES = {
     "fmu info": "cosim fmu info fmus/dc_motor",
     "report": "cosim report --cases quick -o reports/quick",
     "plan": "cosim plan --traffic left --png plan.png",
+    "draw": "cosim draw diagrams/demo.yaml -o demo.svg",
 }
 
 

@@ -159,6 +159,13 @@ def _layout(model: Model) -> tuple[dict[PortKey, int], dict[PortKey, InputLayout
 
 def _delays(model: Model) -> list[str]:
     """Where a signal reaches its consumer one step (or one sample) late, and why."""
+    return [text for _, _, text in wire_delays(model)]
+
+
+def wire_delays(model: Model) -> list[tuple[Wire, str, str]]:
+    """Each late signal as ``(wire, kind, text)``; kind ``delay`` (the consumer reads it only
+    in its update), ``hold`` (a discrete output held for a continuous consumer) or ``rate``
+    (a rate change between discrete blocks). ``cosim explain`` prints the texts."""
     out = []
     nodes = model.nodes
     for w in model.wires:
@@ -166,14 +173,15 @@ def _delays(model: Model) -> list[str]:
         port = dst.inputs[w.dst_port]
         link = f"{w.src}.{w.src_port} -> {w.dst}.{w.dst_port}"
         if not port.feedthrough and not dst.continuous and dst.has_update:
-            out.append(f"{link}: {w.dst} ({dst.type_name}) reads this input only in its update, "
-                       f"so it acts on it one sample ({dst.period} step(s)) later")
+            out.append((w, "delay", f"{link}: {w.dst} ({dst.type_name}) reads this input only "
+                        f"in its update, so it acts on it one sample ({dst.period} step(s)) later"))
         if not src.continuous and dst.continuous:
-            out.append(f"{link}: {w.src} is discrete (every {src.period} step(s)); its output is "
-                       f"held between samples (zero-order hold), also during solver stages")
+            out.append((w, "hold", f"{link}: {w.src} is discrete (every {src.period} step(s)); "
+                        f"its output is held between samples (zero-order hold), also during "
+                        f"solver stages"))
         elif not src.continuous and not dst.continuous and src.period != dst.period:
-            out.append(f"{link}: rate change ({src.period} -> {dst.period} steps); the consumer "
-                       f"sees the value held since the producer's last sample")
+            out.append((w, "rate", f"{link}: rate change ({src.period} -> {dst.period} steps); "
+                        f"the consumer sees the value held since the producer's last sample"))
     return out
 
 

@@ -127,6 +127,11 @@ class FmuBlock(ModelExchangeEvents, Block):
             self.sample_time = CONTINUOUS
             self.n_states = int(spec.md.numberOfContinuousStates)
 
+    @property
+    def fmi(self) -> tuple[str, str]:
+        """(kind, FMI version) of the checked FMU, e.g. ``("cs", "2.0")`` (for pictures)."""
+        return self._spec.kind, str(self._spec.md.fmiVersion)
+
     def _fmu_file(self) -> Path:
         path = resolve_path(self.path)
         if path.is_dir() and is_source_folder(path):

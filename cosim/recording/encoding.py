@@ -68,6 +68,14 @@ def time_prefixes(t_ns: np.ndarray) -> Tokens:
     return _split(b"".join(pieces)[:-1], b"\n")
 
 
+def sparse_payload(message: dict, has_timestamp: bool, t_ns: int) -> bytes:
+    """The bytes of a sparse message (``Recorder.publish``, the live view): a ``timestamp``
+    added when its schema has one and the message lacks it."""
+    if has_timestamp and "timestamp" not in message:
+        message = {"timestamp": fg.timestamp(t_ns), **message}
+    return orjson.dumps(message, option=JSON_OPTIONS)
+
+
 def _key(name: str) -> bytes:
     return orjson.dumps(name) + b":"
 

@@ -27,7 +27,7 @@ import orjson
 
 from .. import foxglove as fg
 from .channels import Channel, plan_capture
-from .encoding import JSON_OPTIONS
+from .encoding import sparse_payload
 from .writer import TraceWriter
 from .writer_process import WriterProcess
 
@@ -158,10 +158,8 @@ class Recorder:
             self._sparse_schemas[topic] = known
         elif known[0] != schema_name:
             raise ValueError(f"topic {topic!r} carries {known[0]}, not {schema_name}")
-        if known[1] and "timestamp" not in message:
-            message = {"timestamp": fg.timestamp(t_ns), **message}
         try:
-            data = orjson.dumps(message, option=JSON_OPTIONS)
+            data = sparse_payload(message, known[1], t_ns)
         except TypeError as exc:
             raise ValueError(f"message on {topic!r} is not JSON-serialisable: {exc}") from None
         self._sparse.append((int(t_ns), topic, schema_name, schema_bytes, data))
