@@ -97,6 +97,7 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     _add_no_modules(r)
     r.add_argument("--isolate-fmus", action="store_true",
                    help="run every fmu block (isolate: auto) in its own process")
+    _add_live(r)
     r.set_defaults(func=cmd_run)
 
     v = _add(sub, "validate", "check diagrams without running them",
@@ -175,6 +176,33 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     _register_plugins(sub, plugins)
     _polish(p, type(sub))
     return p
+
+
+def _add_live(p) -> None:
+    from .live.address import DEFAULT, parse_address
+    from .live.stream import LIVE_RATE
+
+    def address(text: str):
+        try:
+            return parse_address(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    p.add_argument("--live", nargs="?", const=parse_address(DEFAULT), type=address,
+                   metavar="HOST:PORT",
+                   help=f"serve the run over the Foxglove WebSocket protocol while it runs "
+                        f"(default {DEFAULT}; localhost unless a host is given); without "
+                        f"--realtime at most {LIVE_RATE:g} messages per second per channel "
+                        f"are sent, the trace keeps every one (docs/foxglove.md)")
+    p.add_argument("--realtime", nargs="?", const=1.0, type=_positive_float, metavar="FACTOR",
+                   help="pace the run to wall time, FACTOR x real time (default 1); with "
+                        "--live every recorded step is sent")
+
+
+def _positive_float(text: str) -> float:
+    v = _nonneg_float(text)
+    if v == 0:
+        raise argparse.ArgumentTypeError("must be > 0")
+    return v
 
 
 def _add_no_modules(p) -> None:
@@ -274,7 +302,8 @@ def cmd_run(args) -> int:
     show = not args.quiet and sys.stderr.isatty()
     summary = run_diagram(model, out, progress=show, handle_signals=True,
                           argv=["cosim", *getattr(args, "argv", [])],
-                          overrides=_sets(args.set, args.stop_time))
+                          overrides=_sets(args.set, args.stop_time), live=args.live,
+                          realtime=args.realtime)
     if not args.quiet:
         for w in summary.result.warnings:
             print(f"cosim: warning: {w}", file=sys.stderr)
@@ -495,7 +524,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 # -- issue 10: optional extras, lazy plugins ----------------------------------------------
-EXTRAS = {"matplotlib": "report", "dask": "dask", "distributed": "dask", "PIL": "report"}
+EXTRAS = {"matplotlib": "report", "dask": "dask", "distributed": "dask", "PIL": "report",
+          "foxglove": "live"}
 """Top-level module -> the extra of wmr-cosim that installs it."""
 
 

@@ -55,7 +55,8 @@ def record_every(model: Model) -> int:
 
 def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
                 handle_signals: bool = False, process: bool = True,
-                argv: list[str] | None = None, overrides: list[str] | None = None) -> RunSummary:
+                argv: list[str] | None = None, overrides: list[str] | None = None,
+                live: tuple[str, int] | None = None, realtime: float | None = None) -> RunSummary:
     """Run ``model``, recording to ``trace_path`` (None: no trace).
 
     ``argv``: the command line (the CLI passes it; the trace's metadata keeps it);
@@ -64,9 +65,15 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     is replaced only by a complete run: the run writes ``NAME.partial.mcap`` beside it,
     renamed over ``NAME`` at the end; a failed or stopped run's trace is kept as
     ``NAME.failed.mcap`` / ``NAME.stopped.mcap`` and the old trace is left untouched.
+    ``live``: (host, port) of a Foxglove WebSocket server streaming the run
+    (:mod:`cosim.live`); ``realtime``: pace the run at this multiple of wall time.
     """
     every = record_every(model)
     sim = Simulation(model, record_every=every)
+    session = None
+    if live is not None or realtime is not None:   # binds the port now: a busy one is bad input
+        from .live.session import LiveSession
+        session = LiveSession(model, live, realtime)
     rec = None
     n_channels = 0
     target = writing = trace_path
@@ -80,6 +87,8 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
                          overrides=overrides)
         n_channels = len(channels)
         sim.add_recorder(rec)
+    if session is not None:
+        session.attach(sim, every)
     bar = _progress_bar(model, progress)
     stop = {"signal": None}
     restore = _install_stop_handlers(sim, stop) if handle_signals else None
@@ -114,6 +123,8 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
         ending = {"reason": f"failed: {type(exc).__name__}: {exc}"}
         raise
     finally:
+        if session is not None:
+            session.close()
         if restore:
             restore()
         if bar is not None:

@@ -69,17 +69,20 @@ def _list(title: str, items: list[str], cls: str, open_: bool = True) -> str:
             f"({len(items)})</summary><ul>{lis}</ul></details>")
 
 
+def _block_item(b) -> str:
+    cls = ' class="problem"' if b.problems else ""
+    badge = f", {escape(b.badge)}" if b.badge else ""
+    return (f'<li data-block="{escape(b.name)}"{cls}>{escape(b.name)} '
+            f"<small>({escape(b.type)}{badge})</small></li>")
+
+
 def to_html(scene: Scene, svg: str) -> str:
     groups: dict[str, list[str]] = {}
     for name, b in scene.blocks.items():
         groups.setdefault(b.group, []).append(name)
     panel = []
     for gname, names in groups.items():
-        lis = "".join(
-            f'<li data-block="{escape(n)}"{" class=\"problem\"" if scene.blocks[n].problems else ""}>'
-            f"{escape(n)} <small>({escape(scene.blocks[n].type)}"
-            f"{', ' + escape(scene.blocks[n].badge) if scene.blocks[n].badge else ''})</small></li>"
-            for n in names)
+        lis = "".join(_block_item(scene.blocks[n]) for n in names)
         label = gname or "top level"
         panel.append(f'<details class="group" data-group="{escape(gname)}" open><summary>'
                      f"{escape(label)} ({len(names)} blocks)</summary><ul>{lis}</ul></details>")

@@ -1,0 +1,35 @@
+"""The Foxglove WebSocket server of a live run (the official ``foxglove-sdk`` package).
+
+One :class:`foxglove.Context` per run, so channels never leak between runs in one process.
+A channel is advertised with the trace's schema bytes and metadata; a message logged while
+no client subscribes is dropped by the SDK at once (a late or lost client changes nothing).
+"""
+from __future__ import annotations
+
+from ..errors import InputError
+
+
+class LiveServer:
+    def __init__(self, host: str, port: int, name: str):
+        import foxglove
+        self._fg = foxglove
+        self._context = foxglove.Context()
+        try:
+            self._server = foxglove.start_server(name=name, host=host, port=port,
+                                                 context=self._context)
+        except RuntimeError as exc:   # the SDK's FoxgloveError: bind failed
+            reason = str(exc).split(": ", 1)[-1]
+            raise InputError(f"--live {host}:{port}: cannot listen there: {reason} (hint: "
+                             f"another program uses the port; give another, e.g. --live "
+                             f"{host}:{port + 1})") from None
+        self.host, self.port = host, self._server.port
+
+    def channel(self, topic: str, schema_name: str, schema: bytes, metadata: dict[str, str]):
+        """A JSON channel with a JSON-schema; ``.log(payload, log_time=ns)`` sends on it."""
+        fg = self._fg
+        return fg.Channel(topic, message_encoding="json",
+                          schema=fg.Schema(name=schema_name, encoding="jsonschema", data=schema),
+                          context=self._context, metadata=dict(metadata))
+
+    def stop(self) -> None:
+        self._server.stop()
