@@ -13,7 +13,7 @@ from .errors import (BlockError, BuildError, CosimError, DiagramError, FmiCallEr
                      InputError, Location, ParameterError, Problem, RunError, TraceError)
 
 _LAZY = {
-    "check": "api", "load": "api", "loads": "api", "run": "api",
+    "check": "api", "load": "api", "loads": "api", "run": "api", "draw_diagram": "api",
     "DiagramSpec": "diagram", "Model": "model",
     "RunResult": "master", "Simulation": "master", "RunSummary": "runner",
     "Registry": "registry", "default_registry": "registry",
@@ -36,7 +36,7 @@ def __dir__():
 
 __all__ = [
     "__version__",
-    "load", "loads", "check", "run",
+    "load", "loads", "check", "run", "draw_diagram",
     "Simulation", "RunResult", "RunSummary", "DiagramSpec", "Model",
     "Registry", "default_registry",
     "Block", "Port", "Param", "RunContext", "CONTINUOUS", "BASE", "INHERIT", "REQUIRED",

@@ -72,3 +72,13 @@ def run(diagram: Diagram, trace: str | os.PathLike | None = None, *,
     return run_diagram(model, None if trace is None else os.fspath(trace),
                        progress=progress, handle_signals=handle_signals,
                        process=writer == "process", overrides=list(overrides))
+
+
+def draw_diagram(diagram: str | os.PathLike, output: str | os.PathLike, *,
+                 overrides: Sequence[str] = (), layout: str = "auto") -> list[str]:
+    """Draw the diagram file as a picture: ``output``'s extension picks .svg, .png or .html
+    (``cosim draw``); ``layout``: auto (Graphviz dot when installed), grandalf or dot.
+    Returns the validation problems, each a located line (drawn in red; [] when valid)."""
+    from .draw import draw
+    return draw(diagram, output, overrides=list(overrides), engine=layout).problems
+

@@ -306,6 +306,26 @@ def roundabout_section(runs, results: Mapping[str, CaseResult]) -> list[str]:
     return lines
 
 
+DRAWN_CONTROLLERS = ("rac", "afc", "rac_afc", "rac_afc_kf")
+
+
+def diagram_pictures(out_dir: Path) -> list[str]:
+    """The block diagram of each controller (as the paper shows its Simulink models), drawn
+    by ``cosim draw`` from the shipped diagrams into ``diagram_<controller>.svg``."""
+    from cosim import draw_diagram
+    from .cases import diagram_dir
+    lines = ["## The controllers' block diagrams", "",
+             "Drawn by `cosim draw` from `diagrams/paper/<controller>_none.yaml`: sample-time "
+             "colours, algebraic loops on yellow, one-step delays (z^-1) and held signals "
+             "(ZOH) as `cosim explain` reports them (docs/drawing.md).", ""]
+    for c in DRAWN_CONTROLLERS:
+        name = f"diagram_{c}.svg"
+        draw_diagram(diagram_dir() / f"{c}_none.yaml", Path(out_dir) / name)
+        lines += [f"![{CONTROLLERS[c]}]({name})", "", f"*{CONTROLLERS[c]}: the block diagram.*",
+                  ""]
+    return lines
+
+
 def write_report(out_dir: Path, results: Mapping[str, CaseResult],
                  steps: Mapping[str, CaseResult] | None = None, *, source: str = "",
                  roundabout=(), extra: Mapping[str, list[str]] | None = None) -> Path:
@@ -357,6 +377,7 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
     for name in ("decomposition", "table3"):
         if extra.get(name):
             lines += [""] + extra[name]
+    lines += [""] + diagram_pictures(out_dir)
     figs = draw_figures(out_dir, results, series)
     if figs:
         lines += ["", "## Figures", ""]
