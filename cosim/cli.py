@@ -179,8 +179,7 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
 
 
 def _add_live(p) -> None:
-    from .live.address import DEFAULT, parse_address
-    from .live.stream import LIVE_RATE
+    from .live.options import DEFAULT, LIVE_RATE, parse_address
 
     def address(text: str):
         try:

@@ -19,6 +19,7 @@ class Pacer:
         self._stride = max(1, int(round(CHECK_SECONDS / step / every))) * every
         self._next = 0
         self._start: float | None = None
+        self.started: float | None = None   # perf_counter() at the first paced step
         self.capture = self._capture
 
     def _capture(self, k: int) -> None:
@@ -28,6 +29,7 @@ class Pacer:
         now = time.perf_counter()
         if self._start is None:
             self._start = now - k * self._dt
+            self.started = now
             return
         wait = self._start + k * self._dt - now
         if wait > 0:

@@ -1,6 +1,6 @@
 """The live stream: a recorder-like object the master feeds, sending each sampled step to
-the live server with the trace's own encoders (:class:`~cosim.recording.encoding.ChannelEncoder`
-and :func:`~cosim.recording.encoding.sparse_payload`): same topics, schemas, metadata and
+the live server with the trace's own encoders (``ChannelEncoder.payloads`` and
+``sparse_payload`` of :mod:`cosim.recording.encoding`): same topics, schemas, metadata and
 message bytes as the MCAP trace of the run.
 
 Without ``--realtime`` the run goes as fast as it can and each channel gets at most
@@ -18,22 +18,9 @@ import orjson
 
 from .. import foxglove as fg
 from ..recording.channels import Channel, plan_capture
-from ..recording.encoding import ChannelEncoder, sparse_payload, time_prefixes
+from ..recording.encoding import ChannelEncoder, sparse_payload
+from .options import LIVE_RATE
 from .server import LiveServer
-
-LIVE_RATE = 30.0   # messages per second per channel, without --realtime
-
-
-def payloads(enc: ChannelEncoder, rows: np.ndarray, t_ns: np.ndarray) -> list[bytes | None]:
-    """Each row's message bytes as the trace writes them (None: left out, a NaN pose)."""
-    parts, overrides = enc.encode(rows, t_ns, time_prefixes(t_ns))
-    out = []
-    for i in range(len(rows)):
-        if overrides and i in overrides:
-            out.append(overrides[i])
-            continue
-        out.append(b"".join(p if isinstance(p, (bytes, bytearray)) else p[i] for p in parts))
-    return out
 
 
 class LiveStream:
@@ -75,7 +62,7 @@ class LiveStream:
         t_ns = np.array([k * self._step_ns], np.int64)
         t = int(t_ns[0])
         for enc, cols, live in self._out:
-            data = payloads(enc, row[cols][None, :], t_ns)[0]
+            data = enc.payloads(row[cols][None, :], t_ns)[0]
             if data is not None:
                 live.log(data, log_time=t)
         self.sent += 1

@@ -150,6 +150,19 @@ class ChannelEncoder:
             overrides = {int(i): None for i in bad}
         return parts, overrides or None
 
+    def payloads(self, values: np.ndarray, t_ns: np.ndarray) -> list[bytes | None]:
+        """Each row's message bytes, one at a time (the writer joins the same parts per
+        chunk instead); None where the message is left out (a non-finite pose)."""
+        parts, overrides = self.encode(values, t_ns, time_prefixes(t_ns))
+        out: list[bytes | None] = []
+        for i in range(len(values)):
+            if overrides and i in overrides:
+                out.append(overrides[i])
+            else:
+                out.append(b"".join(p if isinstance(p, (bytes, bytearray)) else p[i]
+                                    for p in parts))
+        return out
+
     def _signal_parts(self, values, prefixes) -> list:
         if self.vector:
             return [prefixes, b',"value":[', _row_tokens(values), b"]}"]

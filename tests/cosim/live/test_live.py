@@ -142,7 +142,7 @@ def test_a_bad_live_address_is_one_line_and_exit_2(tmp_path, arg):
 
 
 def test_parse_address_defaults_to_localhost_8765():
-    from cosim.live.address import parse_address
+    from cosim.live.options import parse_address
     assert parse_address("127.0.0.1:8765") == ("127.0.0.1", 8765)
     assert parse_address("9000") == ("127.0.0.1", 9000)
     assert parse_address("0.0.0.0") == ("0.0.0.0", 8765)

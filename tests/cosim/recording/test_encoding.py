@@ -11,7 +11,7 @@ import pytest
 from cosim import foxglove as fg
 from cosim.recording import Channel, Recorder
 from cosim.recording.channels import plan_capture
-from cosim.recording.encoding import ChannelEncoder, time_prefixes
+from cosim.recording.encoding import ChannelEncoder
 from trace_helpers import REFERENCE, STEP, read_trace, run_plant, validators
 
 
@@ -81,15 +81,7 @@ def _encoder(channel):
 
 def _messages(enc, rows, t_ns):
     """Encode rows (values only) at t_ns the way the writer does; None: a dropped message."""
-    values = np.array(rows, dtype=np.float64)
-    t_ns = np.array(t_ns, dtype=np.int64)
-    parts, overrides = enc.encode(values, t_ns, time_prefixes(t_ns))
-    out = []
-    for i in range(len(rows)):
-        if overrides and i in overrides:
-            out.append(overrides[i])
-            continue
-        out.append(b"".join(p[i] if isinstance(p, list) else p for p in parts))
+    out = enc.payloads(np.array(rows, dtype=np.float64), np.array(t_ns, dtype=np.int64))
     return [None if m is None else json.loads(m) for m in out]
 
 

@@ -1,8 +1,11 @@
-"""``--live [HOST:PORT]``: where the live server listens (localhost:8765 unless told)."""
+"""The options of a live run, light to import (``cosim --help`` builds them): where the
+server listens (``--live [HOST:PORT]``, localhost:8765 unless told) and the message rate."""
 from __future__ import annotations
 
 DEFAULT_HOST, DEFAULT_PORT = "127.0.0.1", 8765
 DEFAULT = f"{DEFAULT_HOST}:{DEFAULT_PORT}"
+LIVE_RATE = 30.0
+"""Most messages per second per channel sent without ``--realtime`` (the trace keeps all)."""
 
 
 def parse_address(text: str) -> tuple[str, int]:
