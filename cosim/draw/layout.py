@@ -20,7 +20,8 @@ PORT_PITCH = 18.0   # px between port rows
 HEADER_H = 38.0     # px: name and type lines
 GAP_X, GAP_Y = 70.0, 34.0   # px between layers / between boxes of a layer
 MARGIN = 24.0
-STUB = 12.0         # px of straight wire out of / into a port
+STUB = 12.0         # px of straight wire out of a port
+STUB_IN = 30.0      # px of straight wire into a port (room for a delay mark)
 LANE = 14.0         # px between feedback lanes under the diagram
 
 
@@ -219,7 +220,7 @@ def _routes(scene: Scene, boxes, bends, back: set[int]):
             lane += 1
             yb = bottom + 18 + lane * LANE
             xo = x1 + STUB + lane * 4
-            xi = x2 - STUB - lane * 4
+            xi = x2 - STUB_IN - lane * 4
             routes.append(Route([(x1, y1), (xo, y1), (xo, yb), (xi, yb), (xi, y2), (x2, y2)],
                                 True))
             continue
@@ -228,8 +229,8 @@ def _routes(scene: Scene, boxes, bends, back: set[int]):
         if mids:   # the layout's bend points of an edge that spans layers
             pts += mids
         else:
-            xm = (x1 + STUB + x2 - STUB) / 2
+            xm = (x1 + STUB + x2 - STUB_IN) / 2
             pts += [(xm, y1), (xm, y2)]
-        pts += [(x2 - STUB, y2), (x2, y2)]
+        pts += [(x2 - STUB_IN, y2), (x2, y2)]
         routes.append(Route(pts))
     return routes, bottom + 18 + lane * LANE

@@ -194,15 +194,13 @@ def _edge(scene: Scene, i: int, e, r, colours) -> Group:
     (xe, ye) = r.points[-1]
     g.children.append(Poly([(xe - 7, ye - 4), (xe, ye), (xe - 7, ye + 4)], colour, 1, colour,
                            True))
-    if e.label:
-        x0, y0 = r.points[0]
-        g.children.append(Text(x0 + 4, y0 - 4, e.label, 10, fill="#444444"))
-    if e.delay:
+    if e.label:   # above the wire, just before the input it drives
+        g.children.append(Text(xe - 4, ye - 10, e.label, 10, "end", "#444444"))
+    if e.delay:   # on the wire's last straight stretch
         mark = DELAY_MARK[e.delay]
-        xd, yd = r.points[-2]
-        w = 8 + 7 * len(mark)
-        g.children.append(Rect(xd - w - 2, yd - 9, w, 16, "#ffffff", "#222222", 1, 2))
-        g.children.append(Text(xd - w / 2 - 2, yd + 3, mark, 10, "middle", bold=True))
+        w = 8 + 6 * len(mark)
+        g.children.append(Rect(xe - 8 - w, ye - 8, w, 16, "#ffffff", "#222222", 1, 2))
+        g.children.append(Text(xe - 8 - w / 2, ye + 4, mark, 10, "middle", bold=True))
     return g
 
 

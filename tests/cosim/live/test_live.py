@@ -149,3 +149,41 @@ def test_parse_address_defaults_to_localhost_8765():
     assert parse_address("[::1]:9001") == ("::1", 9001)
     with pytest.raises(ValueError):
         parse_address("a:b:c")
+
+
+def test_without_the_live_extra_it_is_one_line_naming_the_extra(monkeypatch, capsys, tmp_path):
+    from cosim.cli import main
+    monkeypatch.setitem(sys.modules, "foxglove", None)   # import foxglove -> ImportError
+    code = main(["run", DEMO, "--live", f"127.0.0.1:{free_port()}", "-o",
+                 str(tmp_path / "t.mcap")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "[live]" in err[0]
+    assert not (tmp_path / "t.mcap").exists()
+
+
+class FakeClock:
+    """perf_counter that advances only when the pacer sleeps (a run of no compute time)."""
+
+    def __init__(self):
+        self.now = 100.0
+        self.slept = 0.0
+
+    def perf_counter(self):
+        return self.now
+
+    def sleep(self, s):
+        self.now += s
+        self.slept += s
+
+
+@pytest.mark.parametrize("factor", [1.0, 4.0])
+def test_realtime_sleeps_simulated_time_over_factor(monkeypatch, factor):
+    from cosim import check
+    from cosim.live import pacing
+    from cosim.runner import run_diagram
+    clock = FakeClock()
+    monkeypatch.setattr(pacing, "time", clock)
+    summary = run_diagram(check(DEMO, ["simulation.stop_time=2"]), None, realtime=factor)
+    assert summary.result.completed
+    # paced up to the last clock check (every CHECK_SECONDS of simulated time)
+    assert clock.slept == pytest.approx(2.0 / factor, abs=pacing.CHECK_SECONDS / factor + 1e-9)
