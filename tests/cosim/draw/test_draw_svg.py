@@ -1,6 +1,7 @@
 """`cosim draw`: the SVG's structure (not its pixels) for every diagram, and what it marks."""
 from __future__ import annotations
 
+import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -146,3 +147,24 @@ def test_fmu_blocks_show_kind_and_fmi_version(name, kind):
 def test_the_same_diagram_gives_the_same_bytes():
     path = ROOT / "diagrams" / "paper" / "rac_afc_none.yaml"
     assert render(path, engine="grandalf")[0] == render(path, engine="grandalf")[0]
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz dot is not installed")
+def test_graphviz_layout_draws_the_same_structure_left_to_right():
+    path = ROOT / "diagrams" / "demo.yaml"
+    by_dot, scene = render(path, engine="dot")
+    by_grandalf, _ = render(path, engine="grandalf")
+    assert by_dot != by_grandalf   # really another placement
+    root = parse(by_dot)
+    xs = {g.get("data-name"): float(g.find("s:rect", NS).get("x")) for g in groups(root, "block")}
+    assert set(xs) == set(scene.blocks)
+    assert xs["ref"] < xs["err"] < xs["pd"] < xs["sat"] < xs["plant"]
+    assert [g.get("data-src") for g in groups(root, "feedback")] == ["plant.y"]
+
+
+def test_auto_layout_uses_dot_only_when_it_is_on_path(monkeypatch):
+    from cosim.draw import layout as lay
+    from cosim.draw.scene import build_scene
+    scene = build_scene(ROOT / "diagrams" / "demo.yaml")
+    monkeypatch.setattr(lay.shutil, "which", lambda name: None)
+    assert lay.layout(scene).engine == "grandalf"
