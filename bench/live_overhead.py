@@ -9,12 +9,13 @@
    s (20 s): the pacing error is the wall time from the first step to the end of the run
    minus the simulated time (the initialisation before the first step is printed apart).
 
-    python bench/live_overhead.py [--stop-time 10] [--repeat 3] [--pace-time 20]
+    python bench/live_overhead.py [--stop-time 10] [--repeat 5] [--pace-time 20]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import socket
 import statistics
 import tempfile
@@ -91,7 +92,7 @@ def timed_run(trace: Path, stop_time: float, live: bool) -> tuple[float, int]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stop-time", type=float, default=10.0)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--pace-time", type=float, default=20.0)
     ap.add_argument("--client", type=int, help=argparse.SUPPRESS)   # the client process
     a = ap.parse_args()
@@ -110,12 +111,16 @@ def main() -> None:
             live.append(w)
             received.append(n)
         p, l_ = statistics.median(plain), statistics.median(live)
-        print(f"{DIAGRAM.name}, {a.stop_time:g} s simulated, trace written, median of "
-              f"{a.repeat}:")
-        print(f"  plain run        {p:7.3f} s   ({', '.join(f'{x:.3f}' for x in plain)})")
-        print(f"  --live, 1 client {l_:7.3f} s   ({', '.join(f'{x:.3f}' for x in live)}); "
-              f"client received {statistics.median(received):.0f} messages a run")
-        print(f"  ratio live / plain: {l_ / p:.3f}x (target <= 1.3x)")
+        print(f"{DIAGRAM.name}, {a.stop_time:g} s simulated, trace written, {a.repeat} runs "
+              f"each, alternating (load average {os.getloadavg()[0]:.1f} on "
+              f"{os.cpu_count()} cores):")
+        print(f"  plain run        median {p:7.3f} s, min {min(plain):7.3f} s   "
+              f"({', '.join(f'{x:.3f}' for x in plain)})")
+        print(f"  --live, 1 client median {l_:7.3f} s, min {min(live):7.3f} s   "
+              f"({', '.join(f'{x:.3f}' for x in live)}); the client received "
+              f"{statistics.median(received):.0f} messages a run")
+        print(f"  ratio live / plain: {l_ / p:.3f}x of the medians, {min(live) / min(plain):.3f}x "
+              f"of the minima (target <= 1.3x)")
 
         model = cosim.check(DEMO, [f"simulation.stop_time={a.pace_time!r}"])
         sim = Simulation(model)

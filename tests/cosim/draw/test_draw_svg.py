@@ -168,3 +168,25 @@ def test_auto_layout_uses_dot_only_when_it_is_on_path(monkeypatch):
     scene = build_scene(ROOT / "diagrams" / "demo.yaml")
     monkeypatch.setattr(lay.shutil, "which", lambda name: None)
     assert lay.layout(scene).engine == "grandalf"
+
+
+def test_blocks_are_grouped_by_the_hierarchy_hook(tmp_path):
+    """Sub-diagrams will name blocks ``group/inner``; any grouping function gives one SVG
+    group and one collapsible HTML section per group."""
+    from cosim.draw.html import to_html
+    from cosim.draw.layout import layout
+    from cosim.draw.paint import paint
+    from cosim.draw.scene import build_scene, group_of
+    from cosim.draw.svg import to_svg
+    assert group_of("robot/plant") == "robot" and group_of("plant") == ""
+    sensors = {"enc", "odo", "lrf", "cam", "meas"}
+    scene = build_scene(ROOT / "diagrams" / "paper" / "rac_afc_kf_none.yaml",
+                        group=lambda n: "sensors" if n in sensors else "")
+    svg = to_svg(paint(scene, layout(scene, "grandalf")))
+    root = parse(svg)
+    by_group = {g.get("data-group"): {b.get("data-name") for b in groups(g, "block")}
+                for g in groups(root, "group")}
+    assert by_group["sensors"] == sensors and by_group[""] == set(scene.blocks) - sensors
+    html = to_html(scene, svg)
+    assert html.count('<details class="group"') == 2
+    assert '<details class="group" data-group="sensors" open><summary>sensors (5 blocks)' in html
