@@ -2,9 +2,10 @@
 
 1. The RAC-AFC-KF paper diagram (13 blocks, 11 recorded channels, trace written) run plain
    and with ``--live`` and one Foxglove WebSocket client subscribed to every channel
-   (another process, on localhost, as the Foxglove app would be), alternately, ``--repeat`` times each; the ratio
-   of the median wall times (target <= 1.3x; the live view is rate-limited without
-   ``--realtime``). The client's message count is printed too.
+   (another process on localhost, as the Foxglove app would be), alternately, ``--repeat``
+   times each; the ratios of the median and of the minimum wall times (target <= 1.3x; the
+   live view is rate-limited without ``--realtime``). The client's message count and the
+   machine's load average are printed too (other work on the cores makes single runs noisy).
 2. ``demo.yaml`` (servo, 1 ms step) paced as ``--realtime 1`` paces it, over ``--pace-time``
    s (20 s): the pacing error is the wall time from the first step to the end of the run
    minus the simulated time (the initialisation before the first step is printed apart).

@@ -138,7 +138,8 @@ def _grandalf(scene: Scene, sizes, forward):
             self.w, self.h, self.xy = w, h, (0.0, 0.0)
 
     class EdgePath:
-        points: list = []
+        def __init__(self):
+            self.points: list = []
 
         def setpath(self, pts):
             self.points = list(pts)

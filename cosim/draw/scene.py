@@ -213,7 +213,11 @@ def _from_spec(spec: DiagramSpec, reg: Registry, problems: list[Problem], group)
                 outs = [PortView(p.name) for p in cls.outputs]
             except Exception:   # a type that cannot load: its problem says so
                 pass
-        badge = "FMU" if bs.type == "fmu" else ""
+        badge = ""
+        if bs.type == "fmu":   # as written: the FMU itself was not read
+            kind, version = bs.params.get("kind", "auto"), bs.params.get("fmi_version", "auto")
+            badge = "FMU" + (f" {kind}" if kind != "auto" else "") + \
+                (f", FMI {version}" if str(version) != "auto" else "")
         blocks[name] = BlockView(name, bs.type, ins, outs, badge=badge, group=group(name))
     edges = []
     for c in spec.connections:

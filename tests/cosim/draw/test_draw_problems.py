@@ -134,3 +134,15 @@ def test_png_is_rendered_without_a_display(tmp_path):
     w, h = struct.unpack(">II", data[16:24])
     pic_w = render(root / "diagrams" / "demo.yaml", ".png")[0].width
     assert abs(w - 1.5 * pic_w) <= 2 and h > 100
+
+
+def test_an_fmu_that_cannot_be_read_is_drawn_with_its_kind_as_written(tmp_path):
+    d = tmp_path / "fmu.yaml"
+    d.write_text("simulation: {step: 0.01, stop_time: 0.1}\n"
+                 "blocks:\n  m: {type: fmu, params: {path: nowhere.fmu, kind: cs, "
+                 "fmi_version: 3}}\n")
+    svg, scene = render(d, engine="grandalf")
+    root = ET.fromstring(svg)
+    (m,) = groups(root, "block")
+    assert m.get("data-fmu") == "FMU cs, FMI 3" and m.get("data-problem") == "true"
+    assert "nowhere.fmu" in scene.problems[0] and scene.problems[0].startswith(f"{d}:3:")
