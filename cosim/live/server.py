@@ -3,26 +3,49 @@
 One :class:`foxglove.Context` per run, so channels never leak between runs in one process.
 A channel is advertised with the trace's schema bytes and metadata; a message logged while
 no client subscribes is dropped by the SDK at once (a late or lost client changes nothing).
+Subscriptions are reported (``subscribed``) so that once-only messages can be sent again.
 """
 from __future__ import annotations
 
 from ..errors import InputError
 
 
+class _Listener:
+    """The SDK's ServerListener: tells ``subscribed(topic)`` when a client subscribes."""
+
+    def __init__(self):
+        self.subscribed = lambda topic: None
+
+    def on_subscribe(self, client, channel) -> None:
+        self.subscribed(channel.topic)
+
+
 class LiveServer:
+    """``on_subscribe``: set ``server.subscribed = fn(topic)`` (called on an SDK thread)."""
+
     def __init__(self, host: str, port: int, name: str):
         import foxglove
         self._fg = foxglove
         self._context = foxglove.Context()
+        self._listener = _Listener()
         try:
             self._server = foxglove.start_server(name=name, host=host, port=port,
-                                                 context=self._context)
+                                                 context=self._context,
+                                                 server_listener=self._listener)
         except RuntimeError as exc:   # the SDK's FoxgloveError: bind failed
             reason = str(exc).split(": ", 1)[-1]
             raise InputError(f"--live {host}:{port}: cannot listen there: {reason} (hint: "
                              f"another program uses the port; give another, e.g. --live "
                              f"{host}:{port + 1})") from None
         self.host, self.port = host, self._server.port
+
+    @property
+    def subscribed(self):
+        return self._listener.subscribed
+
+    @subscribed.setter
+    def subscribed(self, fn) -> None:
+        self._listener.subscribed = fn
 
     def channel(self, topic: str, schema_name: str, schema: bytes, metadata: dict[str, str]):
         """A JSON channel with a JSON-schema; ``.log(payload, log_time=ns)`` sends on it."""

@@ -6,7 +6,10 @@ message bytes as the MCAP trace of the run.
 Without ``--realtime`` the run goes as fast as it can and each channel gets at most
 ``LIVE_RATE`` messages per second of wall time: ``capture`` looks at the clock only at
 sampled steps and doubles or halves its stride in steps to keep to that rate. With
-``--realtime`` every recorded step is sent. Sparse messages (``/log``, maps) are all sent.
+``--realtime`` every recorded step is sent. Sparse messages (``/log``, maps) are all sent,
+and the last one of each sparse topic but ``/log`` is kept: a client that subscribes later
+(the map is published once, at t = 0) gets it again at the next sent step, with its
+original log time and bytes.
 """
 from __future__ import annotations
 
@@ -36,6 +39,9 @@ class LiveStream:
                                   enc.metadata)
             self._out.append((enc, np.asarray(ch.columns, np.intp) - 1, live))
         self._sparse: dict[str, tuple[object, bool]] = {}
+        self._latched: dict[str, tuple[object, bytes, int]] = {}   # topic: last message
+        self._pending: set[str] = set()    # latched topics a client subscribed to since
+        server.subscribed = self._subscribed
         self._period = 1.0 / rate if limited else 0.0
         self._stride = 1
         self._next = 0
@@ -57,7 +63,18 @@ class LiveStream:
             self._send(k)
         self._next = k + self._stride
 
+    def _subscribed(self, topic: str) -> None:   # an SDK thread
+        if topic in self._latched:
+            self._pending.add(topic)
+
+    def _resend(self) -> None:
+        while self._pending:
+            live, data, t = self._latched[self._pending.pop()]
+            live.log(data, log_time=t)
+
     def _send(self, k: int) -> None:
+        if self._pending:
+            self._resend()
         row = np.fromiter((v for b in self._buffers for v in b), np.float64)
         t_ns = np.array([k * self._step_ns], np.int64)
         t = int(t_ns[0])
@@ -81,6 +98,8 @@ class LiveStream:
         except TypeError:
             return
         known[0].log(data, log_time=int(t_ns))
+        if topic != "/log":
+            self._latched[topic] = (known[0], data, int(t_ns))
 
     def log(self, t_ns: int, level, name: str, text: str) -> None:
         self.publish("/log", "foxglove.Log", fg.LOG, fg.log(t_ns, level, text, name), t_ns)

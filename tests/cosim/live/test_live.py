@@ -187,3 +187,47 @@ def test_realtime_sleeps_simulated_time_over_factor(monkeypatch, factor):
     assert summary.result.completed
     # paced up to the last clock check (every CHECK_SECONDS of simulated time)
     assert clock.slept == pytest.approx(2.0 / factor, abs=pacing.CHECK_SECONDS / factor + 1e-9)
+
+
+ONCE = '''
+from cosim import Block, Port
+from cosim import foxglove as fg
+
+
+class Once(Block):
+    """Publishes one message at t = 0, as the roundabout reference publishes its map."""
+    type_name = "once"
+    outputs = (Port("y"),)
+
+    def initialize(self, ctx):
+        ctx.publish("/once", "foxglove.Log", fg.log(0, "info", "published once", self.name))
+
+    def output(self, t):
+        self.y[0] = t
+'''
+
+
+def test_a_once_only_message_reaches_a_client_that_subscribes_later(tmp_path):
+    (tmp_path / "once.py").write_text(ONCE)
+    (tmp_path / "d.yaml").write_text(
+        "modules: [once.py]\nsimulation: {step: 0.001, stop_time: 2.0}\n"
+        "blocks:\n  o: {type: once}\nrecord: {signals: [o.y]}\n")
+    trace = tmp_path / "once.mcap"
+    proc, url = start_live_run([str(tmp_path / "d.yaml"), "--realtime", "1", "--live",
+                                f"127.0.0.1:{free_port()}", "-o", str(trace), "-q"], tmp_path)
+    try:
+        import time
+        time.sleep(0.5)               # long after t = 0
+        client = Client(url)
+        client.wait_for({"/once", "/o/y"})
+        client.subscribe({"/once", "/o/y"})
+        client.receive()
+        client.close()
+    finally:
+        _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    recorded = trace_messages(trace)
+    once = [m for m in client.messages if m[0] == "/once"]
+    assert len(once) == 1 and once[0][1] == 0 and recorded[("/once", 0)] == once[0][2]
+    late = [t for topic, t, _ in client.messages if topic == "/o/y"]
+    assert late and min(late) > 100_000_000   # the signal's messages start when it joined
