@@ -73,7 +73,7 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     session = None
     if live is not None or realtime is not None:   # binds the port now: a busy one is bad input
         from .live.session import LiveSession
-        session = LiveSession(model, live, realtime)
+        session = LiveSession(model, sim, every, live, realtime)
     rec = None
     n_channels = 0
     target = writing = trace_path
@@ -83,12 +83,17 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
         channels = channels_from_record(model, sim.schedule.out_buffers)
         if Path(trace_path).exists():
             writing = sibling(trace_path, "partial")
-        rec = open_trace(writing, model, channels, process=process, argv=argv,
-                         overrides=overrides)
+        try:
+            rec = open_trace(writing, model, channels, process=process, argv=argv,
+                             overrides=overrides)
+        except BaseException:
+            if session is not None:
+                session.close()
+            raise
         n_channels = len(channels)
         sim.add_recorder(rec)
     if session is not None:
-        session.attach(sim, every)
+        session.attach()
     bar = _progress_bar(model, progress)
     stop = {"signal": None}
     restore = _install_stop_handlers(sim, stop) if handle_signals else None

@@ -10,26 +10,38 @@ from __future__ import annotations
 from ..errors import InputError
 
 
-class _Listener:
-    """The SDK's ServerListener: tells ``subscribed(topic)`` when a client subscribes."""
+def _listener():
+    """A ServerListener (the SDK's protocol, its other callbacks no-ops) that tells
+    ``subscribed(topic)`` when a client subscribes."""
+    from foxglove.websocket import ServerListener
 
-    def __init__(self):
-        self.subscribed = lambda topic: None
+    class Listener(ServerListener):
+        def __init__(self):
+            self.subscribed = lambda topic: None
 
-    def on_subscribe(self, client, channel) -> None:
-        self.subscribed(channel.topic)
+        def on_subscribe(self, client, channel) -> None:
+            self.subscribed(channel.topic)
+    return Listener()
 
 
 class LiveServer:
-    """``on_subscribe``: set ``server.subscribed = fn(topic)`` (called on an SDK thread)."""
+    """Make the channels first (:meth:`channel`), then :meth:`start`: a client that
+    connects finds them all advertised. ``subscribed``: set to ``fn(topic)``, called on an
+    SDK thread when a client subscribes."""
 
-    def __init__(self, host: str, port: int, name: str):
+    def __init__(self, name: str):
         import foxglove
         self._fg = foxglove
+        self.name = name
         self._context = foxglove.Context()
-        self._listener = _Listener()
+        self._listener = _listener()
+        self._server = None
+        self.host, self.port = "", 0
+
+    def start(self, host: str, port: int) -> None:
+        """Listen on host:port; InputError (one line) when that is not possible."""
         try:
-            self._server = foxglove.start_server(name=name, host=host, port=port,
+            self._server = self._fg.start_server(name=self.name, host=host, port=port,
                                                  context=self._context,
                                                  server_listener=self._listener)
         except RuntimeError as exc:   # the SDK's FoxgloveError: bind failed
@@ -55,4 +67,5 @@ class LiveServer:
                           context=self._context, metadata=dict(metadata))
 
     def stop(self) -> None:
-        self._server.stop()
+        if self._server is not None:
+            self._server.stop()

@@ -12,35 +12,36 @@ from .pacing import Pacer
 
 
 class LiveSession:
-    """``address`` (host, port) or None: no server; ``realtime``: pace at this factor."""
+    """``address`` (host, port) or None: no server; ``realtime``: pace at this factor.
+    The channels are made and the server started here, before the run (a busy port is bad
+    input before any trace exists); :meth:`attach` adds the recorders."""
 
-    def __init__(self, model: Model, address: tuple[str, int] | None,
-                 realtime: float | None = None):
-        self.model = model
-        self.realtime = realtime
-        self.server = None
-        self.stream = None
-        if address is not None:
-            from .server import LiveServer
-            self.server = LiveServer(address[0], address[1], f"wmr-cosim {model.spec.name}")
-            host = f"[{self.server.host}]" if ":" in self.server.host else self.server.host
-            self.url = f"ws://{host}:{self.server.port}"
-            print(f"cosim: live on {self.url} (Foxglove: Open connection > Foxglove WebSocket)",
-                  file=sys.stderr, flush=True)
+    def __init__(self, model: Model, sim: Simulation, every: int,
+                 address: tuple[str, int] | None, realtime: float | None = None):
+        spec = model.spec
+        self.sim = sim
+        self.server = self.stream = None
+        self.pacer = None if realtime is None else Pacer(spec.simulation.step, every, realtime)
+        if address is None:
+            return
+        from .server import LiveServer
+        from .stream import LiveStream
+        if not spec.record.signals:
+            spec.record.signals.append(SignalSpec(None))
+        self.server = LiveServer(f"wmr-cosim {spec.name}")
+        self.stream = LiveStream(self.server, channels_from_record(model, sim.schedule.out_buffers),
+                                 int(round(spec.simulation.step * 1e9)), limited=realtime is None)
+        self.server.start(*address)
+        host = f"[{self.server.host}]" if ":" in self.server.host else self.server.host
+        self.url = f"ws://{host}:{self.server.port}"
+        print(f"cosim: live on {self.url} (Foxglove: Open connection > Foxglove WebSocket)",
+              file=sys.stderr, flush=True)
 
-    def attach(self, sim: Simulation, every: int) -> None:
-        """Add the live stream and the pacer to ``sim`` (after the trace's recorder)."""
-        spec = self.model.spec
-        if self.server is not None:
-            from .stream import LiveStream
-            if not spec.record.signals:
-                spec.record.signals.append(SignalSpec(None))
-            channels = channels_from_record(self.model, sim.schedule.out_buffers)
-            self.stream = LiveStream(self.server, channels, int(round(spec.simulation.step * 1e9)),
-                                     limited=self.realtime is None)
-            sim.add_recorder(self.stream)
-        if self.realtime is not None:
-            sim.add_recorder(Pacer(spec.simulation.step, every, self.realtime))
+    def attach(self) -> None:
+        """Add the live stream and the pacer to the simulation (after the trace's recorder)."""
+        for r in (self.stream, self.pacer):
+            if r is not None:
+                self.sim.add_recorder(r)
 
     def close(self) -> None:
         if self.server is not None:

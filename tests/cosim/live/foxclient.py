@@ -90,3 +90,22 @@ class Client:
 
     def close(self) -> None:
         self._conn.__exit__(None, None, None)
+
+
+def watch_run(args: list[str], cwd, topics: set[str], *, join_after: float = 0.0,
+              count: int | None = None, timeout: float = 300):
+    """Start ``cosim run ARGS``, connect ``join_after`` s after its announcement, subscribe
+    to ``topics`` and receive until the run ends (or ``count`` messages, then leave).
+    Returns the client, the run's exit code and stderr."""
+    proc, url = start_live_run(args, cwd)
+    try:
+        time.sleep(join_after)
+        client = Client(url)
+        client.url = url
+        client.wait_for(topics)
+        client.subscribe(topics)
+        client.receive(count=count)
+        client.close()
+    finally:
+        _, err = proc.communicate(timeout=timeout)
+    return client, proc.returncode, err

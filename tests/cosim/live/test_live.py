@@ -12,7 +12,7 @@ import jsonschema
 import pytest
 from mcap.reader import make_reader
 
-from foxclient import Client, free_port, start_live_run
+from foxclient import free_port, watch_run
 
 ROOT = Path(__file__).resolve().parents[3]
 DEMO = str(ROOT / "diagrams" / "demo.yaml")
@@ -34,18 +34,10 @@ def trace_channels(path: Path) -> dict[str, tuple]:
 def test_live_messages_match_the_trace_and_validate_against_their_schemas(tmp_path):
     trace = tmp_path / "live.mcap"
     port = free_port()
-    proc, url = start_live_run([DEMO, "--stop-time", "3", "--realtime", "1", "--live",
-                                f"127.0.0.1:{port}", "-o", str(trace), "-q"], tmp_path)
-    try:
-        assert url == f"ws://127.0.0.1:{port}"
-        client = Client(url)
-        client.wait_for(TOPICS)
-        client.subscribe(TOPICS)
-        client.receive()   # until the run ends and the server closes
-        client.close()
-    finally:
-        out, err = proc.communicate(timeout=120)
-    assert proc.returncode == 0, err
+    client, code, err = watch_run([DEMO, "--stop-time", "3", "--realtime", "1", "--live",
+                                   f"127.0.0.1:{port}", "-o", str(trace), "-q"], tmp_path, TOPICS)
+    assert code == 0, err
+    assert client.url == f"ws://127.0.0.1:{port}"
     assert client.server_info is not None
     recorded = trace_messages(trace)
     channels = trace_channels(trace)
@@ -73,20 +65,14 @@ def test_live_messages_match_the_trace_and_validate_against_their_schemas(tmp_pa
 
 def test_without_realtime_live_messages_are_a_rate_limited_subset(tmp_path):
     trace = tmp_path / "fast.mcap"
-    proc, url = start_live_run([DEMO, "--stop-time", "8", "--live", f"127.0.0.1:{free_port()}",
-                                "-o", str(trace), "-q"], tmp_path)
-    try:
-        client = Client(url)
-        client.wait_for(TOPICS)
-        client.subscribe(TOPICS)
-        client.receive()
-        client.close()
-    finally:
-        _, err = proc.communicate(timeout=300)
-    assert proc.returncode == 0, err
+    paper = str(ROOT / "diagrams" / "paper" / "rac_afc_kf_none.yaml")   # ~1 s of steps or more
+    client, code, err = watch_run([paper, "--stop-time", "5", "--live",
+                                   f"127.0.0.1:{free_port()}", "-o", str(trace), "-q"],
+                                  tmp_path, {"/plant/pose", "/kf/pose"})
+    assert code == 0, err
     recorded = trace_messages(trace)
-    n_trace = sum(1 for k in recorded if k[0] == "/plant/y")
-    got = [m for m in client.messages if m[0] == "/plant/y"]
+    n_trace = sum(1 for k in recorded if k[0] == "/plant/pose")
+    got = [m for m in client.messages if m[0] == "/plant/pose"]
     assert 0 < len(got) < n_trace / 5     # sampled, not every step
     assert all(recorded[(t, ts)] == d for t, ts, d in got)
 
@@ -102,19 +88,10 @@ def _plain_messages(tmp_path: Path, name: str, extra: list[str]) -> list:
 def test_a_late_client_that_disconnects_changes_nothing_in_the_trace(tmp_path):
     plain = _plain_messages(tmp_path, "plain.mcap", [])
     live = tmp_path / "live.mcap"
-    proc, url = start_live_run([DEMO, "--stop-time", "2", "--realtime", "1", "--live",
-                                f"127.0.0.1:{free_port()}", "-o", str(live), "-q"], tmp_path)
-    try:
-        import time
-        time.sleep(0.5)              # connects late
-        client = Client(url)
-        client.wait_for(TOPICS)
-        client.subscribe(TOPICS)
-        client.receive(count=50)     # and leaves mid-run
-        client.close()
-    finally:
-        _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 0, err
+    client, code, err = watch_run([DEMO, "--stop-time", "2", "--realtime", "1", "--live",
+                                   f"127.0.0.1:{free_port()}", "-o", str(live), "-q"], tmp_path,
+                                  TOPICS, join_after=0.5, count=50)   # late, leaves mid-run
+    assert code == 0, err
     assert len(client.messages) >= 50
     assert sorted(trace_messages(live).items()) == plain
 
@@ -213,19 +190,10 @@ def test_a_once_only_message_reaches_a_client_that_subscribes_later(tmp_path):
         "modules: [once.py]\nsimulation: {step: 0.001, stop_time: 2.0}\n"
         "blocks:\n  o: {type: once}\nrecord: {signals: [o.y]}\n")
     trace = tmp_path / "once.mcap"
-    proc, url = start_live_run([str(tmp_path / "d.yaml"), "--realtime", "1", "--live",
-                                f"127.0.0.1:{free_port()}", "-o", str(trace), "-q"], tmp_path)
-    try:
-        import time
-        time.sleep(0.5)               # long after t = 0
-        client = Client(url)
-        client.wait_for({"/once", "/o/y"})
-        client.subscribe({"/once", "/o/y"})
-        client.receive()
-        client.close()
-    finally:
-        _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 0, err
+    client, code, err = watch_run([str(tmp_path / "d.yaml"), "--realtime", "1", "--live",
+                                   f"127.0.0.1:{free_port()}", "-o", str(trace), "-q"], tmp_path,
+                                  {"/once", "/o/y"}, join_after=0.5)   # long after t = 0
+    assert code == 0, err
     recorded = trace_messages(trace)
     once = [m for m in client.messages if m[0] == "/once"]
     assert len(once) == 1 and once[0][1] == 0 and recorded[("/once", 0)] == once[0][2]
