@@ -33,6 +33,7 @@ PLUGIN_HELP = {
     "fmu": "build and inspect FMUs",
     "report": "run the paper's controller comparison, write tables and figures",
     "plan": "plan a path through a roundabout (no simulation)",
+    "draw": "draw a diagram as a picture (.svg, .png, .html)",
 }
 # One example per command, shown at the end of its --help.
 EXAMPLES = {
@@ -58,6 +59,7 @@ EXAMPLES = {
     "fmu info": "cosim fmu info fmus/dc_motor",
     "report": "cosim report --cases quick -o reports/quick",
     "plan": "cosim plan --traffic left --png plan.png",
+    "draw": "cosim draw diagrams/demo.yaml -o demo.svg",
 }
 
 
@@ -99,6 +101,7 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     _add_no_modules(r)
     r.add_argument("--isolate-fmus", action="store_true",
                    help="run every fmu block (isolate: auto) in its own process")
+    _add_live(r)
     r.set_defaults(func=cmd_run)
 
     v = _add(sub, "validate", "check diagrams without running them",
@@ -215,6 +218,32 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     return p
 
 
+def _add_live(p) -> None:
+    from .live.options import DEFAULT, LIVE_RATE, parse_address
+
+    def address(text: str):
+        try:
+            return parse_address(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    p.add_argument("--live", nargs="?", const=parse_address(DEFAULT), type=address,
+                   metavar="HOST:PORT",
+                   help=f"serve the run over the Foxglove WebSocket protocol while it runs "
+                        f"(default {DEFAULT}; localhost unless a host is given); without "
+                        f"--realtime at most {LIVE_RATE:g} messages per second per channel "
+                        f"are sent, the trace keeps every one (docs/foxglove.md)")
+    p.add_argument("--realtime", nargs="?", const=1.0, type=_positive_float, metavar="FACTOR",
+                   help="pace the run to wall time, FACTOR x real time (default 1); with "
+                        "--live every recorded step is sent")
+
+
+def _positive_float(text: str) -> float:
+    v = _nonneg_float(text)
+    if v == 0:
+        raise argparse.ArgumentTypeError("must be > 0")
+    return v
+
+
 def _add_no_modules(p) -> None:
     p.add_argument("--no-modules", action="store_true",
                    help="refuse diagrams that load Python modules (modules:); for untrusted "
@@ -315,7 +344,8 @@ def cmd_run(args) -> int:
     show = not args.quiet and sys.stderr.isatty()
     summary = run_diagram(model, out, progress=show, handle_signals=True,
                           argv=["cosim", *getattr(args, "argv", [])],
-                          overrides=_sets(args.set, args.stop_time))
+                          overrides=_sets(args.set, args.stop_time), live=args.live,
+                          realtime=args.realtime)
     if not args.quiet:
         for w in summary.result.warnings:
             print(f"cosim: warning: {w}", file=sys.stderr)
@@ -575,7 +605,7 @@ def main(argv: list[str] | None = None) -> int:
 
 # -- issue 10: optional extras, lazy plugins ----------------------------------------------
 EXTRAS = {"matplotlib": "report", "dask": "dask", "distributed": "dask", "PIL": "report",
-          "control": "control"}
+          "control": "control", "foxglove": "live"}
 """Top-level module -> the extra of wmr-cosim that installs it."""
 
 

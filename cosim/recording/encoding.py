@@ -68,6 +68,14 @@ def time_prefixes(t_ns: np.ndarray) -> Tokens:
     return _split(b"".join(pieces)[:-1], b"\n")
 
 
+def sparse_payload(message: dict, has_timestamp: bool, t_ns: int) -> bytes:
+    """The bytes of a sparse message (``Recorder.publish``, the live view): a ``timestamp``
+    added when its schema has one and the message lacks it."""
+    if has_timestamp and "timestamp" not in message:
+        message = {"timestamp": fg.timestamp(t_ns), **message}
+    return orjson.dumps(message, option=JSON_OPTIONS)
+
+
 def _key(name: str) -> bytes:
     return orjson.dumps(name) + b":"
 
@@ -141,6 +149,19 @@ class ChannelEncoder:
             parts = self._pose_parts(values, prefixes)
             overrides = {int(i): None for i in bad}
         return parts, overrides or None
+
+    def payloads(self, values: np.ndarray, t_ns: np.ndarray) -> list[bytes | None]:
+        """Each row's message bytes, one at a time (the writer joins the same parts per
+        chunk instead); None where the message is left out (a non-finite pose)."""
+        parts, overrides = self.encode(values, t_ns, time_prefixes(t_ns))
+        out: list[bytes | None] = []
+        for i in range(len(values)):
+            if overrides and i in overrides:
+                out.append(overrides[i])
+            else:
+                out.append(b"".join(p if isinstance(p, (bytes, bytearray)) else p[i]
+                                    for p in parts))
+        return out
 
     def _signal_parts(self, values, prefixes) -> list:
         if self.vector:
