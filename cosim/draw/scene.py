@@ -24,7 +24,7 @@ from ..model import Model
 from ..registry import Registry, default_registry
 from ..schedule import wire_delays
 
-GROUP_SEPARATOR = "/"
+GROUP_SEPARATOR = "."
 """Hierarchical block names ``group/inner`` (sub-diagrams) are drawn grouped by prefix."""
 
 

@@ -171,14 +171,15 @@ def test_auto_layout_uses_dot_only_when_it_is_on_path(monkeypatch):
 
 
 def test_blocks_are_grouped_by_the_hierarchy_hook(tmp_path):
-    """Sub-diagrams will name blocks ``group/inner``; any grouping function gives one SVG
+    """Sub-diagrams name blocks ``robot.plant``; any grouping function gives one SVG
     group and one collapsible HTML section per group."""
     from cosim.draw.html import to_html
     from cosim.draw.layout import layout
     from cosim.draw.paint import paint
     from cosim.draw.scene import build_scene, group_of
     from cosim.draw.svg import to_svg
-    assert group_of("robot/plant") == "robot" and group_of("plant") == ""
+    assert group_of("robot.plant") == "robot" and group_of("plant") == ""
+    assert group_of("robot.sensors.enc") == "robot.sensors"
     sensors = {"enc", "odo", "lrf", "cam", "meas"}
     scene = build_scene(ROOT / "diagrams" / "paper" / "rac_afc_kf_none.yaml",
                         group=lambda n: "sensors" if n in sensors else "")
@@ -190,3 +191,17 @@ def test_blocks_are_grouped_by_the_hierarchy_hook(tmp_path):
     html = to_html(scene, svg)
     assert html.count('<details class="group"') == 2
     assert '<details class="group" data-group="sensors" open><summary>sensors (5 blocks)' in html
+
+
+def test_a_hierarchical_diagram_is_drawn_with_one_group_per_subsystem():
+    from cosim.draw.layout import layout
+    from cosim.draw.paint import paint
+    from cosim.draw.scene import build_scene
+    from cosim.draw.svg import to_svg
+    scene = build_scene(ROOT / "diagrams" / "paper" / "hierarchical" / "rac_afc_kf_constant.yaml")
+    root = parse(to_svg(paint(scene, layout(scene, "grandalf"))))
+    by_group = {g.get("data-group"): {b.get("data-name") for b in groups(g, "block")}
+                for g in groups(root, "group")}
+    assert set(by_group) >= {"robot", "controller"}, by_group
+    assert all(name.startswith(group + ".") for group, names in by_group.items() if group
+               for name in names)
