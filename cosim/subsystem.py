@@ -66,7 +66,7 @@ def flatten(data: dict, marks: Marks, file: str, overrides=(), texts=None
                                    "inports runs only inside another diagram",
                                    marks.get(("inports",), Location(file)),
                                    hint="include it as {type: subsystem, params: {diagram: "
-                                        f"{Path(file).name}}} and connect its inports"))
+                                        f"{Path(file).name}}}}} and connect its inports"))
     for key in INTERFACE_KEYS:
         data.pop(key, None)
     _set_connections(data, marks, [c for c in conns if c.dst.block])   # top outports: none

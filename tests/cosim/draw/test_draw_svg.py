@@ -6,6 +6,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+import yaml
 
 from cosim.cli import main
 from cosim.diagram import load
@@ -16,8 +17,21 @@ from svgdoc import groups, texts
 
 ROOT = Path(__file__).resolve().parents[3]
 NS = {"s": "http://www.w3.org/2000/svg"}
+
+
+def _sub_diagram(path: Path) -> bool:
+    """A diagram with inports (its own or through ``extends``) runs, and is drawn, only
+    inside the diagrams that include it."""
+    data = yaml.safe_load(path.read_text())
+    if "inports" in data:
+        return True
+    parent = data.get("extends")
+    return isinstance(parent, str) and _sub_diagram((path.parent / parent).resolve())
+
+
 DIAGRAMS = sorted(p for p in (ROOT / "diagrams").rglob("*.yaml")
-                  if not p.name.startswith("_") and "sweeps" not in p.parts)
+                  if not p.name.startswith("_") and "sweeps" not in p.parts
+                  and not _sub_diagram(p))
 
 
 def parse(svg: str):
