@@ -1,8 +1,7 @@
-"""The cases of the study: controller x disturbance -> diagram, labels, and the step study.
+"""The cases of the study: controller x disturbance -> diagram, labels.
 
 A case is one diagram of ``diagrams/paper/`` (``<controller>_<disturbance>.yaml``). The step
-study runs the two AFC forms under both disturbances at several step sizes (``--set
-simulation.step=...``) to show how each form's residual error depends on h.
+study is the sweep ``diagrams/sweeps/afc_step.yaml`` (:mod:`.step_study`).
 """
 from __future__ import annotations
 
@@ -30,15 +29,6 @@ DISTURBANCES: dict[str, str] = {
 
 QUICK_STOP_TIME = 10.0
 """Stop time of ``--cases quick`` unless ``--stop-time`` says otherwise [s]."""
-STEP_STUDY_STOP_TIME = 10.0
-STEP_STUDY_STEPS = (1e-3, 5e-4, 2.5e-4)
-STEP_STUDY_CONTROLLERS = ("rac_afc", "rac_afc_delayed", "rac_afc_measured")
-STEP_STUDY_DISTURBANCES = ("constant", "harmonic", "harmonic_paper_scale")
-STEP_STUDY_SKIP = {("rac_afc_measured", "harmonic")}
-"""Not in the step study: the measured AFC diverges under 10^4 N m at every step (its
-~50 ms filter delay leaves ~500 N m unrejected; the comparison table shows the case)."""
-
-
 def diagram_dir() -> Path:
     """The paper's diagrams as shipped with the package (``cosim/data/diagrams/paper``, read
     through :mod:`importlib.resources`; in a source checkout that folder links to
@@ -84,7 +74,7 @@ QUICK_NAMES = ("rac_none", "rac_harmonic", "afc_none", "rac_afc_none", "rac_afc_
 class Selection:
     cases: tuple[Case, ...]
     stop_time: float | None      # None: each diagram's own stop time
-    step_study: bool             # also run the AFC step-size study
+    step_study: bool             # also run the AFC step-size sweep
 
 
 def select(spec: str, stop_time: float | None = None) -> Selection:
@@ -104,21 +94,3 @@ def select(spec: str, stop_time: float | None = None) -> Selection:
     for n in names:
         seen.setdefault(n, BY_NAME[n])
     return Selection(tuple(seen.values()), stop_time, False)
-
-
-@dataclass(frozen=True)
-class StepRun:
-    """One run of the step study: a case at step h."""
-
-    case: Case
-    step: float
-
-    @property
-    def name(self) -> str:
-        return f"{self.case.name}_h{self.step * 1e3:g}ms"
-
-
-def step_study_runs() -> tuple[StepRun, ...]:
-    return tuple(StepRun(Case(c, d), h) for c in STEP_STUDY_CONTROLLERS
-                 for d in STEP_STUDY_DISTURBANCES if (c, d) not in STEP_STUDY_SKIP
-                 for h in STEP_STUDY_STEPS)

@@ -10,10 +10,11 @@ from pathlib import Path
 from typing import Mapping
 
 from . import figures
-from .cases import CONTROLLERS, STEP_STUDY_CONTROLLERS, STEP_STUDY_DISTURBANCES
+from .cases import CONTROLLERS
 from .metrics import loglog_slope
 from .paper import PAPER, REASONS, SHORT
 from .results import CaseResult
+from .step_study import NAME as STEP_SWEEP, StepStudy
 
 REPORT_NAME = "report.md"
 FULL_RUN = 64.0     # s: the whole Figure 4(b) path (diagrams/paper/_base.yaml)
@@ -174,28 +175,21 @@ def _summary(results: Mapping[str, CaseResult]) -> str:
     return head + "; ".join(parts) + ". Case by case:"
 
 
-def step_table(steps: Mapping[str, CaseResult]) -> tuple[list[str], dict]:
-    """Rows of max error vs h per (controller, disturbance), the observed slope, and the
-    data for the figure."""
-    series: dict[tuple[str, str], list[tuple[float, float]]] = {}
-    for r in steps.values():
-        e = _max_err(r)
-        series.setdefault((r.case.controller, r.case.disturbance), []).append(
-            (r.step, e if math.isfinite(e) else math.nan))
+def step_table(study: StepStudy) -> list[str]:
+    """Rows of max error vs h per (AFC form, disturbance) of the step sweep, with the
+    observed slope."""
+    series = study.series
     hs = sorted({h for pts in series.values() for h, _ in pts}, reverse=True)
     lines = ["| AFC form | disturbance | " + " | ".join(f"h = {h * 1e3:g} ms" for h in hs)
              + " | slope d log e / d log h | observed |",
              "|---|---|" + "---:|" * len(hs) + "---:|---|"]
-    for c in STEP_STUDY_CONTROLLERS:
-        for d in STEP_STUDY_DISTURBANCES:
-            pts = dict(series.get((c, d), []))
-            if not pts:
-                continue
-            slope = loglog_slope(list(pts), list(pts.values()))
-            cells = [fmt(pts[h] * 1e3) if h in pts else "—" for h in hs]
-            lines.append(f"| {FORM_LABEL.get(c, c)} "
-                         f"| {d} | " + " | ".join(cells) + f" | {fmt(slope)} | {_scaling(slope, pts)} |")
-    return lines, series
+    for (c, d), pts in series.items():
+        pts = dict(pts)
+        slope = loglog_slope(list(pts), list(pts.values()))
+        cells = [fmt(pts[h] * 1e3) if h in pts else "—" for h in hs]
+        lines.append(f"| {FORM_LABEL.get(c, c)} "
+                     f"| {d} | " + " | ".join(cells) + f" | {fmt(slope)} | {_scaling(slope, pts)} |")
+    return lines
 
 
 def _scaling(slope: float, pts: dict[float, float]) -> str:
@@ -307,7 +301,7 @@ def roundabout_section(runs, results: Mapping[str, CaseResult]) -> list[str]:
 
 
 def write_report(out_dir: Path, results: Mapping[str, CaseResult],
-                 steps: Mapping[str, CaseResult] | None = None, *, source: str = "",
+                 steps: StepStudy | None = None, *, source: str = "",
                  roundabout=(), extra: Mapping[str, list[str]] | None = None) -> Path:
     """Write report.md (and the figures); ``extra``: sections by name (table3,
     decomposition) and, with "numbers", ``numbers.md``: the tables docs/study.md includes
@@ -337,12 +331,13 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
         if section:
             lines += [""] + section
     series = None
-    if steps:
-        st, series = step_table(steps)
-        stops = sorted({r.stop_time for r in steps.values()})
+    if steps is not None and steps.series:
+        series = steps.series
         lines += ["", "## AFC residual against the step size", "",
                   "Max position error max(|e_x|, |e_y|) in mm of RAC-AFC with each AFC form, "
-                  f"runs of {', '.join(f'{s:g}' for s in stops)} s. The measured form "
+                  f"runs of {steps.stop_time:g} s: the sweep `diagrams/sweeps/{STEP_SWEEP}.yaml` "
+                  "(`cosim sweep`; its table is `sweeps/afc_step/results.csv` in the report "
+                  "folder). The measured form "
                   "(torque K_t i and eq 30's filtered encoder acceleration, both delayed by "
                   "the filter) is set by its filter, not by h. The delayed form feeds "
                   "forward the previous step's estimate, so its residual is the change of the "
@@ -351,7 +346,7 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
                   "largest signal (1e-10 x 1e4 N m under the harmonic disturbance) starting "
                   "from the previous step's solution: its residual is many orders smaller and "
                   "also shrinks with h (docs/study.md).", ""]
-        lines += st
+        lines += step_table(steps)
     if roundabout:
         lines += [""] + roundabout_section(roundabout, results)
     for name in ("decomposition", "table3"):

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from cosim import InputError
 
-from .cases import STEP_STUDY_STOP_TIME, select, step_study_runs
+from .cases import select
 
 
 def register(subparsers) -> None:
@@ -78,7 +78,7 @@ def _writable(folder: Path) -> None:
 
 def cmd_report(args) -> int:
     from .report import write_report
-    from .runner import case_jobs, run_jobs, step_jobs
+    from .runner import case_jobs, run_jobs
     sel = select(args.cases, args.stop_time)
     out = Path(args.output)
     _writable(out)
@@ -89,23 +89,25 @@ def cmd_report(args) -> int:
     if args.from_traces:
         results, steps, note = _from_traces(Path(args.from_traces), sel, args.cases)
     else:
-        jobs = case_jobs(sel.cases, out / "traces", sel.stop_time)
-        if sel.step_study:
-            jobs += step_jobs(step_study_runs(), out / "traces",
-                              args.stop_time or STEP_STUDY_STOP_TIME)
-        done = run_jobs(jobs, args.jobs, progress=_progress)
+        done = run_jobs(case_jobs(sel.cases, out / "traces", sel.stop_time), args.jobs,
+                        progress=_progress)
         results = {c.name: done[c.name] for c in sel.cases}
-        steps = {r.name: done[r.name] for r in step_study_runs()} if sel.step_study else {}
+        steps = None
+        if sel.step_study:
+            from .step_study import spec, step_study
+            print("  step study sweep (afc_step) ...", file=sys.stderr, flush=True)
+            steps = step_study(out / "sweeps", args.jobs, spec(args.stop_time))
         note = ""
     rounds = [_roundabout(Path(t), out) for t in args.roundabout]
     studies = _studies(args.studies, args.cases, bool(args.from_traces))
     extra = _run_studies(studies, out, args.jobs)
     path = write_report(out, results, steps, source=note, roundabout=rounds, extra=extra)
-    failed = [r for r in list(results.values()) + list(steps.values()) if r.status == "failed"]
+    failed = [r for r in results.values() if r.status == "failed"]
     for r in failed:
         print(f"cosim report: {r.name}: {r.status_text()}", file=sys.stderr)
+    n_steps = sum(len(p) for p in steps.series.values()) if steps else 0
     print(f"wrote {path} ({len(results)} cases" +
-          (f", {len(steps)} step-study runs" if steps else "") + ")")
+          (f", {n_steps} step-study runs" if n_steps else "") + ")")
     return 1 if failed else 0
 
 
@@ -169,12 +171,10 @@ def _from_traces(folder: Path, sel, spec: str):
         raise InputError(f"--from-traces {folder}: no trace for "
                          + ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else "")
                          + f" (expected {folder}/traces/<case>.mcap)")
-    steps = {}
+    steps = None
     if sel.step_study:
-        for r in step_study_runs():
-            p = find_trace(folder, r.name, "steps")
-            if p is not None:
-                steps[r.name] = result_from_trace(p, r.case, r.name)
+        from .step_study import from_table
+        steps = from_table(folder / "sweeps")
     note = f"Read from the traces in `{folder}`."
     if missing:
         note += " No trace for: " + ", ".join(f"`{m}`" for m in missing) + "."

@@ -118,10 +118,10 @@ def result_from_trace(path: str | os.PathLike, case: Case, name: str | None = No
                       message, t_fail, wall_time, os.fspath(path))
 
 
-def find_trace(folder: Path, name: str, sub: str = "") -> Path | None:
-    """``folder/[traces/][sub/]name.mcap``, whichever exists."""
+def find_trace(folder: Path, name: str) -> Path | None:
+    """``folder/[traces/]name.mcap``, whichever exists."""
     for base in (folder / "traces", folder):
-        p = (base / sub / f"{name}.mcap") if sub else (base / f"{name}.mcap")
+        p = base / f"{name}.mcap"
         if p.is_file():
             return p
     return None

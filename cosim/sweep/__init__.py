@@ -40,11 +40,13 @@ class SweepResult:
     out: Path | None = None
 
 
-def prepare(sweep: str | os.PathLike | SweepSpec) -> tuple[SweepSpec, list[Run]]:
-    """The checked sweep and its runs (DiagramError with file:line:column on bad input)."""
+def prepare(sweep: str | os.PathLike | SweepSpec
+            ) -> tuple[SweepSpec, list[Run], dict[str, int]]:
+    """The checked sweep, its runs and each diagram's seed by path (DiagramError with
+    file:line:column on bad input)."""
     spec = sweep if isinstance(sweep, SweepSpec) else load_sweep(sweep)
-    check_against_diagram(spec)
-    return spec, plan_runs(spec)
+    seeds = {p: d.simulation.seed for p, d in check_against_diagram(spec).items()}
+    return spec, plan_runs(spec), seeds
 
 
 def run_sweep(sweep: str | os.PathLike | SweepSpec, out: str | os.PathLike, *,
@@ -53,7 +55,7 @@ def run_sweep(sweep: str | os.PathLike | SweepSpec, out: str | os.PathLike, *,
     """Run every run of the sweep (or those missing from the table with ``resume``); write
     ``out/results.csv``, ``out/summary.md`` (and the plot, Parquet, traces)."""
     from .local import default_workers
-    spec, runs = prepare(sweep)
+    spec, runs, seeds = prepare(sweep)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cols = columns(spec)
@@ -72,7 +74,7 @@ def run_sweep(sweep: str | os.PathLike | SweepSpec, out: str | os.PathLike, *,
     metrics = tuple(spec.metrics)
     by_index = {r.index: r for r in runs}
     remote = scheduler is not None
-    tasks = [Task(r.index, spec.diagram, tuple(r.overrides(spec)), metrics,
+    tasks = [Task(r.index, r.diagram(spec), tuple(r.overrides(spec)), metrics,
                   None if not traces or remote else str(trace_dir / f"{r.id}.mcap"),
                   traces and remote) for r in todo]
     bar = None
@@ -87,7 +89,8 @@ def run_sweep(sweep: str | os.PathLike | SweepSpec, out: str | os.PathLike, *,
             from .dask_backend import DaskSession
             from .worker import make_bundle
             session = DaskSession(scheduler, n)
-            outcomes = session.run(tasks, make_bundle(spec.diagram))
+            outcomes = session.run(tasks, {d: make_bundle(d) for d in
+                                           dict.fromkeys(t.diagram for t in tasks)})
         else:
             from .local import run_local
             outcomes = run_local(tasks, n)
@@ -96,7 +99,7 @@ def run_sweep(sweep: str | os.PathLike | SweepSpec, out: str | os.PathLike, *,
             if o.trace_bytes is not None:
                 trace_dir.mkdir(parents=True, exist_ok=True)
                 (trace_dir / f"{run.id}.mcap").write_bytes(o.trace_bytes)
-            rows[str(o.index)] = row(spec, run, o)
+            rows[str(o.index)] = row(spec, run, o, run.planned_seed(spec, seeds))
             result.ran += 1
             if bar is not None:
                 bar.update(1)

@@ -44,11 +44,13 @@ def register(subparsers) -> None:
 
 def cmd_sweep(args) -> int:
     from . import prepare, run_sweep
-    spec, runs = prepare(args.sweep)
+    spec, runs, _ = prepare(args.sweep)
     if args.dry_run:
-        print(f"{spec.name}: {len(runs)} runs of {spec.diagram}")
+        several = len(spec.diagrams) > 1
+        print(f"{spec.name}: {len(runs)} runs of " + ", ".join(spec.diagrams.values()))
         for r in runs:
-            print(f"{r.id}  " + " ".join(r.overrides(spec)))
+            print(f"{r.id}  " + (f"{r.diagram(spec)}  " if several else "")
+                  + " ".join(r.overrides(spec)))
         return 0
     out = Path(args.output or Path("sweeps") / spec.name)
     result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,

@@ -1,6 +1,6 @@
 """Expanding a sweep into its runs, in one fixed order.
 
-Order: the grid (every combination, the last key varying fastest), then the zipped lists,
+Order: the diagrams (when the sweep lists several), the grid (every combination, the last key varying fastest), then the zipped lists,
 then the random samples, then the Monte Carlo repeats (innermost). Run ``i`` is the same run
 whatever the number of workers or the scheduler; random samples come from their own
 generator seeded by ``samples.seed``, drawn in file order.
@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .spec import SEED_PATH, SweepSpec, set_item
+from .spec import DIAGRAM_KEY, SEED_PATH, SweepSpec, set_item
 
 
 @dataclass(frozen=True)
@@ -26,10 +26,24 @@ class Run:
 
     def overrides(self, spec: SweepSpec) -> list[str]:
         out = [set_item(k, v) for k, v in spec.fixed.items()]
-        out += [set_item(k, v) for k, v in self.values.items()]
+        out += [set_item(k, v) for k, v in self.values.items() if k != DIAGRAM_KEY]
         if self.seed is not None:
             out.append(set_item(SEED_PATH, self.seed))
         return out
+
+    def diagram(self, spec: SweepSpec) -> str:
+        """The path of this run's diagram."""
+        return spec.diagrams[self.values[DIAGRAM_KEY]] if DIAGRAM_KEY in self.values \
+            else spec.diagram
+
+    def planned_seed(self, spec: SweepSpec, diagram_seeds: dict[str, int]) -> int | None:
+        """The run's noise seed, known before it runs: the repeat's, a swept or fixed
+        ``simulation.seed``, else its diagram's (``diagram_seeds`` by path)."""
+        if self.seed is not None:
+            return self.seed
+        if SEED_PATH in self.values:
+            return self.values[SEED_PATH]
+        return diagram_seeds.get(self.diagram(spec))
 
     @property
     def id(self) -> str:
@@ -47,7 +61,9 @@ def _draw(rng: np.random.Generator, kind: str, args: tuple) -> Any:
 
 
 def plan_runs(spec: SweepSpec) -> list[Run]:
-    grid = [dict(zip(spec.grid, combo)) for combo in itertools.product(*spec.grid.values())]
+    keys = ([DIAGRAM_KEY] if len(spec.diagrams) > 1 else []) + list(spec.grid)
+    axes = ([list(spec.diagrams)] if len(spec.diagrams) > 1 else []) + list(spec.grid.values())
+    grid = [dict(zip(keys, combo)) for combo in itertools.product(*axes)]
     zipped = [{}]
     if spec.zipped:
         zipped = [dict(zip(spec.zipped, row)) for row in zip(*spec.zipped.values())]

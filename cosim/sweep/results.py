@@ -18,7 +18,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from .plan import Run
-from .spec import SweepSpec
+from .spec import DIAGRAM_KEY, SweepSpec
 from .worker import Outcome
 
 RESULTS = "results.csv"
@@ -41,10 +41,12 @@ def fmt(v) -> str:
     return json.dumps(v)
 
 
-def row(spec: SweepSpec, run: Run, out: Outcome) -> dict[str, str]:
+def row(spec: SweepSpec, run: Run, out: Outcome, seed: int | None = None) -> dict[str, str]:
+    """The run's row; ``seed``: the planned seed (:meth:`Run.planned_seed`), so a run whose
+    worker died still has it."""
     r = {"run": str(run.index)}
     r.update({k: fmt(run.values[k]) for k in spec.swept})
-    r["seed"] = fmt(run.seed if run.seed is not None else out.seed)
+    r["seed"] = fmt(seed if seed is not None else out.seed)
     r.update({m.name: fmt(out.metrics.get(m.name, math.nan)) for m in spec.metrics})
     r.update(status=out.status, error=out.error, wall_s=f"{out.wall:.4f}")
     return r
@@ -130,7 +132,8 @@ def summary_markdown(spec: SweepSpec, groups: list[dict], n_planned: int) -> str
     done = sum(g["n"] for g in groups)
     ok = sum(g["ok"] for g in groups)
     lines = [f"# Sweep {spec.name}", "",
-             f"Diagram `{spec.diagram}`; {done} of {n_planned} runs in the table, {ok} ok. "
+             f"Diagram {', '.join(f'`{d}`' for d in spec.diagrams.values())}; {done} of "
+             f"{n_planned} runs in the table, {ok} ok. "
              "Statistics over the ok runs of each group (the repeats); std is the sample "
              "standard deviation.", ""]
     for m in spec.metrics:
@@ -161,16 +164,22 @@ def summary_plot(spec: SweepSpec, groups: list[dict], path: Path) -> bool:
     ms = spec.metrics
     fig, axes = plt.subplots(len(ms), len(numeric), squeeze=False,
                              figsize=(4 * len(numeric), 2.8 * len(ms)))
+    series = [(label, [g for g in groups if g["values"].get(DIAGRAM_KEY, label) == label])
+              for label in (spec.diagrams if DIAGRAM_KEY in spec.swept else [None])]
     for i, m in enumerate(ms):
         for j, k in enumerate(numeric):
-            x = np.array([_f(g["values"][k]) for g in groups])
-            y = np.array([g["stats"][m.name]["mean"] for g in groups])
-            e = np.array([g["stats"][m.name]["std"] for g in groups])
             ax = axes[i][j]
-            ax.errorbar(x, y, yerr=e, fmt="o", capsize=3, ms=4)
+            for label, gs in series:     # one series per diagram of a list
+                x = np.array([_f(g["values"][k]) for g in gs])
+                y = np.array([g["stats"][m.name]["mean"] for g in gs])
+                e = np.array([g["stats"][m.name]["std"] for g in gs])
+                ax.errorbar(x, y, yerr=e, fmt="o", capsize=3, ms=4,
+                            label=None if label is None else Path(label).stem)
             ax.set_xlabel(k)
             ax.set_ylabel(m.name)
             ax.grid(alpha=0.3)
+            if len(series) > 1 and i == j == 0:
+                ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

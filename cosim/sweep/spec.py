@@ -1,6 +1,6 @@
 """The sweep file: reading, validation with file:line:column, and its JSON Schema.
 
-    diagram: ../paper/rac_afc_kf_none.yaml     # relative to this file
+    diagram: ../paper/rac_afc_kf_none.yaml     # relative to this file (or a list: swept)
     set: {simulation.stop_time: 10}             # fixed overrides (--set paths)
     grid: {kf.xi: [1, 2, 3, 4, 5]}              # every combination
     zip: {simulation.step: [1e-3, 5e-4], record.every: [1e-2, 1e-2]}   # varied together
@@ -37,6 +37,8 @@ DISTRIBUTIONS = {"uniform": "[low, high]", "normal": "[mean, std]",
                  "loguniform": "[low, high]", "choice": "[value, value, ...]"}
 MAX_RUNS = 100_000
 SEED_PATH = "simulation.seed"
+DIAGRAM_KEY = "diagram"
+"""The table column of a sweep over a list of diagrams (the path as the sweep file gives it)."""
 
 
 @dataclass(frozen=True)
@@ -49,7 +51,8 @@ class Distribution:
 class SweepSpec:
     file: str
     name: str
-    diagram: str                                   # path as given, made relative to cwd
+    diagram: str                                   # the (first) diagram's path
+    diagrams: dict[str, str] = field(default_factory=dict)   # as written -> path (cwd-relative)
     fixed: dict[str, Any] = field(default_factory=dict)
     grid: dict[str, list] = field(default_factory=dict)
     zipped: dict[str, list] = field(default_factory=dict)
@@ -63,8 +66,9 @@ class SweepSpec:
 
     @property
     def swept(self) -> list[str]:
-        """The swept parameter paths, in table order."""
-        return list(self.grid) + list(self.zipped) + list(self.distributions)
+        """The swept parameter paths, in table order (``diagram`` first when several)."""
+        return ([DIAGRAM_KEY] if len(self.diagrams) > 1 else []) + list(self.grid) \
+            + list(self.zipped) + list(self.distributions)
 
 
 def set_item(path: str, value: Any) -> str:
@@ -136,15 +140,24 @@ def load_sweep(path: str | os.PathLike) -> SweepSpec:
                   f"did you mean '{close[0]}'?" if close else f"allowed: {', '.join(TOP_KEYS)}")
     spec = SweepSpec(file, str(data.get("name") or Path(file).stem), "")
     diagram = data.get("diagram")
-    if not isinstance(diagram, str) or not diagram:
-        P.add("the sweep names no diagram" if diagram is None else "diagram must be a path",
-              P.at("diagram"), "diagram: path/to/diagram.yaml (relative to the sweep file)")
+    names = diagram if isinstance(diagram, list) else [diagram]
+    if diagram is None or not names or not all(isinstance(n, str) and n for n in names):
+        P.add("the sweep names no diagram" if diagram is None else
+              "diagram must be a path or a non-empty list of paths", P.at("diagram"),
+              "diagram: path/to/diagram.yaml (relative to the sweep file)")
     else:
-        d = Path(os.path.normpath(Path(file).parent / diagram))
-        if not d.is_file():
-            P.add(f"diagram {diagram!r} not found (looked for {d})", P.at("diagram"),
-                  "paths are relative to the sweep file")
-        spec.diagram = str(d)
+        for i, name in enumerate(names):
+            where = P.at("diagram", i) if isinstance(diagram, list) else P.at("diagram")
+            d = Path(os.path.normpath(Path(file).parent / name))
+            if name in spec.diagrams:
+                P.add(f"diagram {name!r} is listed twice", where, "list each diagram once")
+            elif not d.is_file():
+                P.add(f"diagram {name!r} not found (looked for {d})", where,
+                      "paths are relative to the sweep file")
+            spec.diagrams[name] = str(d)
+        spec.diagram = spec.diagrams[names[0]]
+        if len(names) > 1:
+            spec.where[DIAGRAM_KEY] = P.key("diagram")
 
     fixed = data.get("set") or {}
     if not isinstance(fixed, dict):
@@ -289,7 +302,7 @@ def _metrics(m, spec: SweepSpec, window, P: _P) -> None:
 
 
 def count_runs(spec: SweepSpec) -> int:
-    n = 1
+    n = max(1, len(spec.diagrams))
     for v in spec.grid.values():
         n *= len(v)
     if spec.zipped:
@@ -300,13 +313,25 @@ def count_runs(spec: SweepSpec) -> int:
 
 
 # -- against the diagram ------------------------------------------------------------------
-def check_against_diagram(spec: SweepSpec) -> cosim.DiagramSpec:
-    """Load the diagram with the fixed overrides; check each swept path (with its first value)
-    and each metric's signals. Raises DiagramError; returns the loaded diagram."""
+def check_against_diagram(spec: SweepSpec) -> dict[str, cosim.DiagramSpec]:
+    """Load each diagram with the fixed overrides; check each swept path (with its first
+    value) and each metric's signals. Raises DiagramError; returns the loaded diagrams by
+    path."""
     fixed = [set_item(k, v) for k, v in spec.fixed.items()]
-    diagram = cosim.load(spec.diagram, fixed)   # the diagram's own problems, located there
-    cosim.check(diagram)
+    out: dict[str, cosim.DiagramSpec] = {}
     problems: list[Problem] = []
+    for path in dict.fromkeys(spec.diagrams.values() or [spec.diagram]):
+        out[path] = diagram = cosim.load(path, fixed)   # its own problems, located there
+        cosim.check(diagram)
+        problems += _against(spec, path, diagram, fixed)
+    if problems:
+        raise DiagramError(problems)
+    return out
+
+
+def _against(spec: SweepSpec, path: str, diagram, fixed: list[str]) -> list[Problem]:
+    problems: list[Problem] = []
+    of = f" (in {Path(path).name})" if len(spec.diagrams) > 1 else ""
     firsts = {k: v[0] for k, v in {**spec.grid, **spec.zipped}.items()}
     for k, d in spec.distributions.items():
         firsts[k] = d.args[0]
@@ -314,12 +339,12 @@ def check_against_diagram(spec: SweepSpec) -> cosim.DiagramSpec:
         why = _unknown_path(diagram, k)
         if why is None:
             try:
-                cosim.check(cosim.load(spec.diagram, fixed + [set_item(k, v)]))
+                cosim.check(cosim.load(path, fixed + [set_item(k, v)]))
             except DiagramError as exc:
                 why = "; ".join(p.message if not p.block else f"block '{p.block}': {p.message}"
                                 for p in exc.problems)
         if why:
-            problems.append(Problem(f"{k}: {why}", spec.where.get(k),
+            problems.append(Problem(f"{k}: {why}{of}", spec.where.get(k),
                                     hint="a swept path is a --set path of the diagram: "
                                          "block.param, parameters.name, simulation.key"))
     recorded = _recorded(diagram)
@@ -327,20 +352,18 @@ def check_against_diagram(spec: SweepSpec) -> cosim.DiagramSpec:
         for ref in m.signals:
             if ref.block not in diagram.blocks:
                 close = difflib.get_close_matches(ref.block, list(diagram.blocks), n=1)
-                problems.append(Problem(f"metric {m.name}: no block named {ref.block!r}",
+                problems.append(Problem(f"metric {m.name}: no block named {ref.block!r}{of}",
                                         _metric_where(spec, m.name),
                                         hint=f"did you mean '{close[0]}'?" if close else
                                         f"blocks: {', '.join(diagram.blocks)}"))
             elif recorded is not None and ref.name not in recorded:
                 close = difflib.get_close_matches(ref.name, sorted(recorded), n=1)
                 problems.append(Problem(f"metric {m.name}: signal {ref.name} is not recorded "
-                                        "by the diagram", _metric_where(spec, m.name),
+                                        f"by the diagram{of}", _metric_where(spec, m.name),
                                         hint=(f"did you mean '{close[0]}'? " if close else "")
                                         + "add it to the diagram's record.signals, e.g. "
                                           f"set: {{record.signals: [...]}}"))
-    if problems:
-        raise DiagramError(problems)
-    return diagram
+    return problems
 
 
 def _metric_where(spec: SweepSpec, name: str) -> Location | None:
@@ -410,7 +433,12 @@ def sweep_schema() -> dict:
         "properties": {
             "name": {"type": "string"},
             "description": {"type": "string"},
-            "diagram": {"type": "string", "description": "diagram file, relative to this file"},
+            "diagram": {"oneOf": [{"type": "string", "minLength": 1},
+                                  {"type": "array", "minItems": 1, "uniqueItems": True,
+                                   "items": {"type": "string", "minLength": 1}}],
+                        "description": "diagram file, relative to this file; a list: every "
+                                       "run on each diagram (the outermost axis, column "
+                                       "'diagram')"},
             "set": {"type": "object", "propertyNames": path, "additionalProperties": value,
                     "description": "fixed overrides of every run"},
             "grid": {**lists, "description": "every combination of these values"},

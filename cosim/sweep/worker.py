@@ -58,10 +58,10 @@ class Outcome:
 
 
 def input_files(diagram_path: str) -> list[Path]:
-    """The diagram, every file it extends, and every existing file a block parameter names
-    (relative to the diagram's folders): what a remote worker needs."""
+    """The diagram, every file it extends, its ``modules:`` files, and every existing file a
+    block parameter names (relative to the diagram's folders): what a remote worker needs."""
     spec = cosim.load(diagram_path)
-    files = [Path(f) for f in spec.texts]
+    files = [Path(f) for f in spec.texts] + [m.path for m in spec.modules if m.path]
     folders = list(dict.fromkeys(Path(f).parent for f in spec.texts))
     for bs in spec.blocks.values():
         for value in bs.params.values():

@@ -10,7 +10,9 @@ from wmr_study import cases
 from wmr_study.cases import Case, select
 from wmr_study.metrics import error_stats
 from wmr_study.report import step_table
-from wmr_study.runner import run_jobs, step_jobs
+from wmr_study.results import result_from_trace
+from wmr_study.step_study import spec as step_spec, study_from_rows
+from cosim.sweep import run_sweep
 from cosim.cli import main
 from cosim.recording.tools import export_csv
 
@@ -129,18 +131,37 @@ def test_selection():
         assert c.diagram().is_file(), c.diagram()
 
 
-def test_step_study_delayed_residual_scales_with_h(tmp_path):
-    """1 s runs at 1 and 0.5 ms: the delayed AFC's error halves, the ideal stays tiny."""
-    runs = [cases.StepRun(Case(c, "harmonic"), h) for c in ("rac_afc", "rac_afc_delayed")
-            for h in (1e-3, 5e-4)]
-    done = run_jobs(step_jobs(runs, tmp_path, 1.0), workers=2)
-    err = {(r.case.controller, r.step): max(r.stats.max_x, r.stats.max_y) for r in done.values()}
-    assert all(r.ok for r in done.values())
-    ratio = err[("rac_afc_delayed", 1e-3)] / err[("rac_afc_delayed", 5e-4)]
+def test_step_study_from_the_shipped_sweep(tmp_path):
+    """The shipped afc_step sweep, cut to 1 s at 1 and 0.5 ms under the harmonic case: its
+    metric equals the case error read from the same trace; the delayed AFC's error halves
+    with h, the ideal stays tiny."""
+    sweep = step_spec(1.0, ("rac_afc_harmonic", "rac_afc_delayed_harmonic"), (1e-3, 5e-4))
+    res = run_sweep(sweep, tmp_path / "s", workers=2, traces=True)
+    assert [r["status"] for r in res.rows] == ["ok"] * 4
+    for r in res.rows:
+        case = cases.BY_NAME[r["diagram"].rsplit("/", 1)[-1][:-5]]
+        c = result_from_trace(tmp_path / "s" / "traces" / f"run{int(r['run']):05d}.mcap", case)
+        assert float(r["max_err_mm"]) == pytest.approx(
+            1e3 * max(c.stats.max_x, c.stats.max_y), rel=1e-12)
+    study = study_from_rows(res.rows, 1.0)
+    err = {k: dict(v) for k, v in study.series.items()}
+    ratio = err[("rac_afc_delayed", "harmonic")][1e-3] / err[("rac_afc_delayed", "harmonic")][5e-4]
     assert 1.6 < ratio < 2.5
-    assert err[("rac_afc", 1e-3)] < 1e-6 * err[("rac_afc_delayed", 1e-3)]
-    lines, series = step_table(done)
+    assert err[("rac_afc", "harmonic")][1e-3] < 1e-6 * err[("rac_afc_delayed", "harmonic")][1e-3]
+    lines = step_table(study)
     delayed = next(l for l in lines if l.startswith("| delayed") and "| harmonic |" in l)
     assert "error ~ h" in delayed
-    assert set(series) == {("rac_afc", "harmonic"), ("rac_afc_delayed", "harmonic")}
-    assert not math.isnan(series[("rac_afc", "harmonic")][0][1])
+    assert list(study.series) == [("rac_afc", "harmonic"), ("rac_afc_delayed", "harmonic")]
+
+
+def test_shipped_step_sweep_covers_each_afc_form():
+    """Every listed diagram is a case; the measured form's 1e4 N m case is left out."""
+    s = step_spec()
+    names = [k.rsplit("/", 1)[-1][:-5] for k in s.diagrams]
+    assert all(n in cases.BY_NAME for n in names) and len(names) == 8
+    assert "rac_afc_measured_harmonic" not in names
+    assert {cases.BY_NAME[n].controller for n in names} == {
+        "rac_afc", "rac_afc_delayed", "rac_afc_measured"}
+    assert s.grid["simulation.step"] == [0.001, 0.0005, 0.00025]
+
+

@@ -65,6 +65,23 @@ def test_resume_runs_only_missing_rows(tmp_path):
     assert _table(read_rows(out / "results.csv")) == _table(rows) == _table(full.rows)
 
 
+def test_a_list_of_diagrams_is_the_outermost_axis(tmp_path, capsys):
+    p = _sweep(tmp_path, "diagram: [noise.yaml, twice.yaml]\ngrid: {ref.value: [[1.0], [3.0]]}\n"
+               "metrics: {peak: max(ref.y)}\n")
+    (tmp_path / "twice.yaml").write_text("extends: noise.yaml\nparameters: {k: 4.0}\n")
+    res = run_sweep(p, tmp_path / "out", workers=2)
+    assert [(r["diagram"], r["ref.value"], r["peak"], r["seed"]) for r in res.rows] == [
+        ("noise.yaml", "[1.0]", "1.0", "3"), ("noise.yaml", "[3.0]", "3.0", "3"),
+        ("twice.yaml", "[1.0]", "1.0", "3"), ("twice.yaml", "[3.0]", "3.0", "3")]
+    assert [g["values"]["diagram"] for g in res.groups] == ["noise.yaml"] * 2 + ["twice.yaml"] * 2
+    assert main(["sweep", str(p), "--dry-run"]) == 0
+    assert "run00002  " + str(tmp_path / "twice.yaml") in capsys.readouterr().out
+    bad = _sweep(tmp_path, "diagram: [noise.yaml, nosuch.yaml]\nmetrics: {m: max(ref.y)}\n")
+    assert main(["sweep", str(bad), "--dry-run"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "s.yaml:1:23" in err[0] and "'nosuch.yaml' not found" in err[0]
+
+
 def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path):
     with pytest.raises(DiagramError):      # the first value is checked; make it the 2nd
         run_sweep(_sweep(tmp_path, BODY + "grid: {noise.std: [[-1.0]]}\nmetrics: {m: max(gain.y)}\n"),
@@ -159,7 +176,7 @@ def test_shipped_sweeps_validate():
     for p in sorted((ROOT / "diagrams" / "sweeps").glob("*.yaml")):
         jsonschema.validate(yaml.safe_load(p.read_text()), sweep_schema())
         from cosim.sweep import prepare
-        spec, runs = prepare(p)
+        spec, runs, _ = prepare(p)
         assert runs and spec.metrics
 
 
@@ -212,5 +229,23 @@ def test_a_worker_killed_mid_run_is_reported_and_the_sweep_finishes(tmp_path, ca
     rows = read_rows(tmp_path / "out" / "results.csv")
     assert [r["status"] for r in rows] == ["ok", "ok", "died", "ok", "ok", "ok"]
     assert "worker process died" in rows[2]["error"] and rows[2]["peak"] == "nan"
+    assert [r["seed"] for r in rows] == ["3"] * 6          # the diagram's, known from the plan
     assert all(r["peak"] == "2.0" for i, r in enumerate(rows) if i != 2)
     assert "run 2 died" in capsys.readouterr().err
+
+
+def test_dask_killed_worker_is_reported_and_the_sweep_finishes(tmp_path):
+    """Dask's own path: the run SIGKILLs each worker that takes it (the nanny restarts it)
+    until Dask gives up with KilledWorker; its row says died, the others complete."""
+    pytest.importorskip("distributed")
+    p = tmp_path / "k.yaml"
+    p.write_text(f"diagram: {DATA / 'killer.yaml'}\n"
+                 "grid: {kill.kill: [1.0, 2.0, 3.0, 4.0]}\n"
+                 "metrics: {peak: max(gain.y)}\n", encoding="utf-8")
+    res = run_sweep(p, tmp_path / "out", workers=2, scheduler="local")
+    rows = read_rows(tmp_path / "out" / "results.csv")
+    assert [r["status"] for r in rows] == ["ok", "ok", "died", "ok"] == \
+        [r["status"] for r in res.rows]
+    assert "worker process died" in rows[2]["error"] and rows[2]["peak"] == "nan"
+    assert [r["seed"] for r in rows] == ["3"] * 4
+    assert all(r["peak"] == "2.0" for i, r in enumerate(rows) if i != 2)
