@@ -23,11 +23,10 @@ REASONS: dict[str, str] = {
             "ignores, which grows with speed and curvature; the paper gives neither, so only "
             "the order of magnitude can match.",
     "unstoppable": "10^4 N m on a wheel of 0.34 kg m^2 is 3e4 rad/s^2, and RAC has no "
-                   "disturbance compensation. Its error grows linearly with the amplitude, about "
-                   "0.22 m per N m (measured at 0.1-1 N m, docs/study.md): the paper's 50 / 60 mm "
-                   "fit an amplitude of about 0.2 N m; at 10^4 N m the robot is thrown off the "
-                   "path and the run diverges (at t = 0.07 s with h = 1 ms; at 0.38 s, 146 m off, "
-                   "with h = 0.1 ms).",
+                   "disturbance compensation. Its error grows linearly with the amplitude (the "
+                   "amplitude sweep below gives the error per N m and the amplitude that fits "
+                   "the paper's 50 / 60 mm); at 10^4 N m the robot is thrown off the path and "
+                   "the run diverges.",
     "loop": "Our ideal AFC solves the torque -> wheel-acceleration loop in every solver stage "
             "with the same IN as the outer loop, so the robot follows the commanded "
             "acceleration to the loop tolerance (1e-10) and rounding. The paper does not say "

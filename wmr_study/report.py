@@ -304,7 +304,7 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
                  steps: StepStudy | None = None, *, source: str = "",
                  roundabout=(), extra: Mapping[str, list[str]] | None = None) -> Path:
     """Write report.md (and the figures); ``extra``: sections by name (table3,
-    decomposition) and, with "numbers", ``numbers.md``: the tables docs/study.md includes
+    decomposition, the check sweeps of :mod:`.checks`) and, with "numbers", ``numbers.md``: the tables docs/study.md includes
     (``python -m wmr_study.numbers`` copies it there)."""
     extra = dict(extra or {})
     out_dir = Path(out_dir)
@@ -349,7 +349,7 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
         lines += step_table(steps)
     if roundabout:
         lines += [""] + roundabout_section(roundabout, results)
-    for name in ("decomposition", "table3"):
+    for name in ("rac_amplitude", "afc_floor", "afc_measured", "decomposition", "table3"):
         if extra.get(name):
             lines += [""] + extra[name]
     figs = draw_figures(out_dir, results, series)

@@ -1,7 +1,8 @@
 """``cosim report``: run the paper's cases (or read their traces) and write the report.
 
     cosim report                         # every case, 64 s each, the AFC step study, Table 3
-                                         # sweeps, the error decomposition, numbers.md
+                                         # sweeps, the error decomposition, the check sweeps,
+                                         # numbers.md
     cosim report --studies none          # the cases and the step study only
     cosim report --cases quick           # a subset, 10 s each (a minute on 2 cores)
     cosim report --cases rac_none,afc_none --stop-time 20 -o reports/two
@@ -38,8 +39,9 @@ def register(subparsers) -> None:
                    help="a roundabout run's trace: adds its Figure 15 and tracking errors")
     p.add_argument("--studies", default="auto", metavar="auto|none|LIST",
                    help="extra studies: table3 (KF xi, Monte Carlo sweeps), decomposition "
-                        "(error sources of RAC-AFC-KF), numbers (docs/study.md include); "
-                        "auto = all three with --cases all and fresh runs, none otherwise")
+                        "(error sources of RAC-AFC-KF), checks (the amplitude, AFC floor and "
+                        "measured-AFC sweeps), numbers (docs/study.md include); auto = all "
+                        "with --cases all and fresh runs, none otherwise")
     p.add_argument("--from-traces", metavar="DIR",
                    help="read the cases' traces from DIR (or DIR/traces) instead of running")
     p.set_defaults(func=cmd_report)
@@ -100,7 +102,7 @@ def cmd_report(args) -> int:
         note = ""
     rounds = [_roundabout(Path(t), out) for t in args.roundabout]
     studies = _studies(args.studies, args.cases, bool(args.from_traces))
-    extra = _run_studies(studies, out, args.jobs)
+    extra = _run_studies(studies, out, args.jobs, results)
     path = write_report(out, results, steps, source=note, roundabout=rounds, extra=extra)
     failed = [r for r in results.values() if r.status == "failed"]
     for r in failed:
@@ -111,7 +113,7 @@ def cmd_report(args) -> int:
     return 1 if failed else 0
 
 
-STUDIES = ("table3", "decomposition", "numbers")
+STUDIES = ("table3", "decomposition", "checks", "numbers")
 
 
 def _studies(spec: str, cases: str, from_traces: bool) -> tuple[str, ...]:
@@ -128,9 +130,14 @@ def _studies(spec: str, cases: str, from_traces: bool) -> tuple[str, ...]:
     return names
 
 
-def _run_studies(studies, out: Path, jobs: int) -> dict[str, list[str]]:
+def _run_studies(studies, out: Path, jobs: int, results) -> dict[str, list[str]]:
     """The extra sections by name (each runs its own sweeps or runs)."""
     extra: dict[str, list[str]] = {}
+    if "checks" in studies:
+        from .checks import checks
+        print("  check sweeps (rac_amplitude, afc_floor, afc_measured) ...", file=sys.stderr,
+              flush=True)
+        extra.update(checks(out / "sweeps", jobs, results.get("rac_none")))
     if "table3" in studies:
         from .table3 import table3
         print("  table 3 sweeps (kf_xi, kf_xi_noise) ...", file=sys.stderr, flush=True)

@@ -1,7 +1,7 @@
 """Running the study's cases in parallel.
 
 Each case runs in a worker process (``multiprocessing``, 2 workers by default): the diagram
-is loaded with ``cosim.load`` (the stop time as a ``--set`` override) and run by
+is loaded with ``cosim.load`` (stop time and step as ``--set`` overrides) and run by
 ``cosim.run``, which writes the case's MCAP trace (open it in Foxglove). The case's result
 is then read back from that trace (:mod:`.results`), so a run and ``--from-traces`` give the
 same numbers.
@@ -32,6 +32,7 @@ class Job:
     diagram: str
     trace: str
     stop_time: float | None = None
+    step: float | None = None
 
 
 def run_job(job: Job) -> CaseResult:
@@ -39,6 +40,8 @@ def run_job(job: Job) -> CaseResult:
     sets = []
     if job.stop_time is not None:
         sets.append(f"simulation.stop_time={job.stop_time!r}")
+    if job.step is not None:
+        sets.append(f"simulation.step={job.step!r}")
     t0 = time.perf_counter()
     try:
         model = cosim.check(cosim.load(job.diagram, sets))
@@ -55,7 +58,7 @@ def run_job(job: Job) -> CaseResult:
 
 def _failed(job: Job, message: str, wall: float) -> CaseResult:
     empty = np.zeros((0, 3))
-    return CaseResult(job.name, job.case, math.nan, job.stop_time or math.nan,
+    return CaseResult(job.name, job.case, job.step or math.nan, job.stop_time or math.nan,
                       np.zeros(0), empty, empty, "failed", message, None, wall, None)
 
 
@@ -67,7 +70,7 @@ def case_jobs(cases: Sequence[Case], trace_dir: Path, stop_time: float | None) -
 def _cost(job: Job) -> float:
     """A rough relative cost, to start the long runs first."""
     k = 4.0 if "kf" in job.case.controller else 2.0 if "afc" in job.case.controller else 1.0
-    return k * (job.stop_time or 64.0)
+    return k * (job.stop_time or 64.0) / (job.step or 1e-3)
 
 
 def run_jobs(jobs: Sequence[Job], workers: int = 2,

@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import shutil
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -158,9 +159,10 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
             trace = task.trace
             Path(trace).parent.mkdir(parents=True, exist_ok=True)
         else:
-            fd, tmp = tempfile.mkstemp(prefix="cosim-sweep-", suffix=".mcap")
-            os.close(fd)
-            trace = tmp
+            # a fresh folder, not a pre-created file: the engine then writes the trace in
+            # place (no .partial/.failed siblings left behind, no temp path in the error)
+            tmp = tempfile.mkdtemp(prefix="cosim-sweep-")
+            trace = os.path.join(tmp, "run.mcap")
         try:
             summary = cosim.run(spec, trace=trace, writer="inline")
             if not summary.result.completed:
@@ -177,10 +179,7 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
         out.status, out.error = "error", f"{type(exc).__name__}: {_line(exc)}"
     finally:
         if tmp:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
+            shutil.rmtree(tmp, ignore_errors=True)
     if out.status != "ok":
         out.metrics = {m.name: math.nan for m in task.metrics}
     out.wall = time.perf_counter() - t0

@@ -2,8 +2,8 @@
 # The AFC residual against the step size h (the report's step study: `cosim report` runs this
 # file): RAC-AFC with each AFC form (ideal, delayed, measured) under the constant, the
 # 10^4 N m harmonic and the paper-scale 0.24 N m harmonic disturbance, at three steps.
-# Not listed: the measured form under 10^4 N m, which diverges at every step (its ~50 ms
-# filter delay leaves ~500 N m unrejected; the report's comparison table shows the case).
+# Not listed: the measured form under 10^4 N m, which diverges at every step (its ~21 ms
+# filter delay leaves ~200 N m unrejected; the report's comparison table shows the case).
 #   cosim sweep diagrams/sweeps/afc_step.yaml -o sweeps/afc_step
 name: afc_step
 diagram:

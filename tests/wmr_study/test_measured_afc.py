@@ -1,8 +1,8 @@
 """The measured AFC (torque from K_t i, acceleration from encoder counts by eq 30 over a
-50 ms span, both through the same filter) is stable for the whole 64 s path at the paper's
+20 ms span, both through the same filter) is stable for the whole 64 s path at the paper's
 1 ms and at 10 ms in the disturbance cases it can reject; the 1e4 N m harmonic case is
-beyond it (a 50 ms measurement delay leaves about 1e4 x 0.05 = 500 N m unrejected) and
-fails with a RunError naming the diverging signal."""
+beyond it (a 21 ms measurement delay leaves about 1e4 x 0.021 = 210 N m unrejected) and
+fails with a RunError."""
 import pytest
 
 import cosim
@@ -17,7 +17,7 @@ def test_measured_afc_is_stable_for_64_s(tmp_path, d, step):
     r = run_job(Job(case.name, case, str(case.diagram()), str(tmp_path / "t.mcap"),
                     stop_time=64.0, step=step))
     assert r.status == "completed", r.status_text()
-    assert max(r.stats.max_x, r.stats.max_y) < 0.01        # 10 mm; measured: <= 4 mm
+    assert max(r.stats.max_x, r.stats.max_y) < 0.01        # 10 mm; measured: <= 3.4 mm
 
 
 def test_measured_afc_cannot_reject_the_1e4_case(tmp_path):

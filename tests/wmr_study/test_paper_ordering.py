@@ -59,8 +59,8 @@ def test_rac_is_far_behind_the_measured_afc(errors, d):
     """The realisable chain (K_t i and eq 30 from encoder counts, filtered) keeps the
     paper's ordering RAC >> RAC-AFC with no, constant and paper-scale harmonic disturbance
     (the 1e4 N m case is beyond any chain with a measurement delay: docs/study.md).
-    With no disturbance the margin is smallest: encoder quantisation through eq 30 sets the
-    measured form's floor."""
+    With no disturbance the margin is smallest: the filter's delay (W + T) and the encoder
+    quantisation through eq 30 set the measured form's floor (diagrams/sweeps/afc_measured.yaml)."""
     e = errors[f"rac_afc_measured_{d}"]
     assert math.isfinite(e)
-    assert errors[f"rac_{d}"] >= 3 * e             # measured (10 s): 4.9x none, >10x others
+    assert errors[f"rac_{d}"] >= 10 * e            # an order of magnitude at least

@@ -93,6 +93,22 @@ def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert "std" in res.rows[1]["error"] and res.rows[1]["m"] == "nan"
 
 
+def test_a_diverged_run_row_names_no_temporary_file(tmp_path, monkeypatch):
+    """A run that fails (RunError) has the same row with 1 and 2 workers, and its temporary
+    trace leaves nothing behind."""
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    monkeypatch.setattr("tempfile.tempdir", str(scratch))
+    p = _sweep(tmp_path, BODY + "set: {ref.value: [1.0e10]}\ngrid: {gain.k: [1.0, 1.0e308]}\n"
+               "metrics: {m: max(gain.y)}\n")
+    a = run_sweep(p, tmp_path / "a", workers=1)
+    b = run_sweep(p, tmp_path / "b", workers=2)
+    assert [r["status"] for r in a.rows] == ["ok", "failed"]
+    assert "Inf" in a.rows[1]["error"] and "mcap" not in a.rows[1]["error"]
+    assert _table(a.rows) == _table(b.rows)
+    assert list(scratch.iterdir()) == []
+
+
 def test_dry_run_and_samples_are_deterministic(tmp_path, capsys):
     p = _sweep(tmp_path, BODY + "samples: {n: 3, seed: 4, params: {gain.k: {uniform: [1, 2]},"
                " parameters.k: {loguniform: [0.1, 10]}, ref.value: {choice: [[1.0], [2.0]]}}}\n"
