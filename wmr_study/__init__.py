@@ -7,7 +7,12 @@ and the domain models of ``blocks.roundabout``; neither imports it. Its commands
 through the ``cosim.commands`` entry-point group, as a third-party plugin's are
 (pyproject.toml). See docs/study.md.
 
-    cases.py           controller x disturbance -> diagram of diagrams/paper/, step study
+    cases.py           controller x disturbance -> diagram of diagrams/paper/
+    step_study.py      the AFC residual against h, from the sweep afc_step.yaml
+    checks.py          the check sweeps behind docs/study.md (amplitude, AFC floor, measured AFC)
+    table3.py          Table 3 (KF xi) from the kf_xi sweeps
+    decomposition.py   the RAC-AFC-KF error by source, one run per source switched off
+    numbers.py         the generated numbers section of docs/study.md
     runner.py          run the cases in worker processes, each writing its trace
     results.py         one case's result, read back from its trace
     metrics.py         tracking-error statistics

@@ -70,8 +70,10 @@ class Encoder(Block):
         a_l = self.wheel_angle[1] + n[1]
         if self._per_pulse:
             k, q = self._pulses_per_rad, self._per_pulse
-            a_r = math.floor(a_r * k + _EDGE_TOL) * q
-            a_l = math.floor(a_l * k + _EDGE_TOL) * q
+            try:
+                return math.floor(a_r * k + _EDGE_TOL) * q, math.floor(a_l * k + _EDGE_TOL) * q
+            except (ValueError, OverflowError):   # NaN/Inf angle (the plant diverged):
+                pass                              # passed on for the engine's NaN check
         return a_r, a_l
 
     def output(self, t: float) -> None:

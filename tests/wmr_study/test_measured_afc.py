@@ -23,5 +23,5 @@ def test_measured_afc_is_stable_for_64_s(tmp_path, d, step):
 def test_measured_afc_cannot_reject_the_1e4_case(tmp_path):
     model = cosim.check(cosim.load(diagram_dir() / "rac_afc_measured_harmonic.yaml",
                                    ["simulation.stop_time=1"]))
-    with pytest.raises(cosim.RunError, match="NaN|diverged|not finite"):
+    with pytest.raises(cosim.RunError, match="output became (NaN|Inf)"):   # a divergence
         cosim.run(model, tmp_path / "t.mcap")

@@ -68,3 +68,23 @@ def test_study_doc_holds_a_generated_numbers_section():
     headings = [line for line in block.splitlines() if line.startswith("#")]
     assert headings and all(h.startswith("### ") for h in headings)
     assert "### Tracking errors" in headings
+
+
+def _generated_block() -> str:
+    doc = (ROOT / "docs/study.md").read_text(encoding="utf-8")
+    return doc.split(numbers.BEGIN, 1)[1].split(numbers.END, 1)[0]
+
+
+def test_study_doc_numbers_match_fresh_runs(tmp_path):
+    """The cheap cases (RAC, delayed and measured AFC without disturbance, 64 s each) run
+    afresh give, through the report's own table code, exactly the rows docs/study.md holds:
+    the generated section is not stale."""
+    from wmr_study.cases import BY_NAME
+    from wmr_study.report import error_table
+    from wmr_study.runner import case_jobs, run_jobs
+    names = ("rac_none", "rac_afc_delayed_none", "rac_afc_measured_none")
+    done = run_jobs(case_jobs([BY_NAME[n] for n in names], tmp_path, None), workers=2)
+    rows = error_table({n: done[n] for n in names})[2:]
+    block = _generated_block().splitlines()
+    assert len(rows) == 3 and all(row in block for row in rows), rows
+
