@@ -84,6 +84,7 @@ def cmd_report(args) -> int:
     sel = select(args.cases, args.stop_time)
     out = Path(args.output)
     _writable(out)
+    studies = _studies(args.studies, args.cases, bool(args.from_traces))   # before any run
     for trace in args.roundabout:  # before hours of runs, not after
         if not Path(trace).is_file():
             raise InputError(f"--roundabout {trace}: no such trace file (run the roundabout "
@@ -101,7 +102,6 @@ def cmd_report(args) -> int:
             steps = step_study(out / "sweeps", args.jobs, spec(args.stop_time))
         note = ""
     rounds = [_roundabout(Path(t), out) for t in args.roundabout]
-    studies = _studies(args.studies, args.cases, bool(args.from_traces))
     extra = _run_studies(studies, out, args.jobs, results)
     path = write_report(out, results, steps, source=note, roundabout=rounds, extra=extra)
     failed = [r for r in results.values() if r.status == "failed"]

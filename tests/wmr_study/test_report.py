@@ -11,7 +11,7 @@ from wmr_study.cases import Case, select
 from wmr_study.metrics import error_stats
 from wmr_study.report import step_table
 from wmr_study.results import result_from_trace
-from wmr_study.step_study import spec as step_spec, study_from_rows
+from wmr_study.step_study import from_table, spec as step_spec, study_from_rows
 from cosim.sweep import run_sweep
 from cosim.cli import main
 from cosim.recording.tools import export_csv
@@ -101,6 +101,13 @@ def test_unknown_case_name_is_exit_2_one_line(tmp_path, capsys):
     assert not (tmp_path / "r" / "traces").exists() or not any((tmp_path / "r" / "traces").iterdir())
 
 
+def test_unknown_study_is_exit_2_before_any_run(tmp_path, capsys):
+    assert main(["report", "--cases", "rac_none", "--studies", "table3,bogus",
+                 "-o", str(tmp_path / "r")]) == 2
+    assert "unknown study 'bogus'" in _one_error_line(capsys)
+    assert not any((tmp_path / "r" / "traces").glob("*.mcap"))     # nothing was run
+
+
 def test_unwritable_output_folder_is_exit_2_one_line(tmp_path, capsys):
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
@@ -136,14 +143,16 @@ def test_step_study_from_the_shipped_sweep(tmp_path):
     metric equals the case error read from the same trace; the delayed AFC's error halves
     with h, the ideal stays tiny."""
     sweep = step_spec(1.0, ("rac_afc_harmonic", "rac_afc_delayed_harmonic"), (1e-3, 5e-4))
-    res = run_sweep(sweep, tmp_path / "s", workers=2, traces=True)
+    res = run_sweep(sweep, tmp_path / "afc_step", workers=2, traces=True)
     assert [r["status"] for r in res.rows] == ["ok"] * 4
     for r in res.rows:
         case = cases.BY_NAME[r["diagram"].rsplit("/", 1)[-1][:-5]]
-        c = result_from_trace(tmp_path / "s" / "traces" / f"run{int(r['run']):05d}.mcap", case)
+        c = result_from_trace(tmp_path / "afc_step" / "traces" / f"run{int(r['run']):05d}.mcap",
+                              case)
         assert float(r["max_err_mm"]) == pytest.approx(
             1e3 * max(c.stats.max_x, c.stats.max_y), rel=1e-12)
     study = study_from_rows(res.rows, 1.0)
+    assert from_table(tmp_path).series == study.series      # --from-traces reads the table
     err = {k: dict(v) for k, v in study.series.items()}
     ratio = err[("rac_afc_delayed", "harmonic")][1e-3] / err[("rac_afc_delayed", "harmonic")][5e-4]
     assert 1.6 < ratio < 2.5
