@@ -12,6 +12,7 @@ from typing import Iterator, Mapping, Sequence
 
 from cosim.errors import InputError
 
+from .local import DIED
 from .worker import Bundle, Outcome, Task, run_task
 
 CONNECT_TIMEOUT_S = 3
@@ -80,8 +81,7 @@ class DaskSession:
                 else:
                     died = type(exc).__name__ == "KilledWorker"   # after Dask's retries
                     yield Outcome(task.index, status="died" if died else "error",
-                                  error="the worker process died during the run"
-                                  if died else f"{type(exc).__name__}: {exc}")
+                                  error=DIED if died else f"{type(exc).__name__}: {exc}")
         finally:
             self.client.cancel(list(futures) + list(shared.values()))
 

@@ -265,3 +265,5 @@ def test_dask_killed_worker_is_reported_and_the_sweep_finishes(tmp_path):
     assert "worker process died" in rows[2]["error"] and rows[2]["peak"] == "nan"
     assert [r["seed"] for r in rows] == ["3"] * 4
     assert all(r["peak"] == "2.0" for i, r in enumerate(rows) if i != 2)
+    local = run_sweep(p, tmp_path / "local", workers=2)
+    assert _table(local.rows) == _table(rows)          # the same table as the local pool
