@@ -267,3 +267,19 @@ def test_dask_killed_worker_is_reported_and_the_sweep_finishes(tmp_path):
     assert all(r["peak"] == "2.0" for i, r in enumerate(rows) if i != 2)
     local = run_sweep(p, tmp_path / "local", workers=2)
     assert _table(local.rows) == _table(rows)          # the same table as the local pool
+
+
+def test_an_fmu_diagram_travels_to_dask_workers(tmp_path):
+    """The FMU diagram (an FMU source folder beside it, built on the worker from the
+    bundle) gives on a LocalCluster the table of the local pool."""
+    pytest.importorskip("distributed")
+    p = tmp_path / "f.yaml"
+    p.write_text(f"diagram: {ROOT / 'diagrams' / 'fmu' / 'rac_afc_harmonic_motor_fmu.yaml'}\n"
+                 "set: {simulation.stop_time: 0.1}\ngrid: {simulation.step: [0.001, 0.0005]}\n"
+                 "metrics: {m: 'max(abs(ref.pose[0] - plant.pose[0]))'}\n", encoding="utf-8")
+    dask = run_sweep(p, tmp_path / "d", workers=2, scheduler="local")
+    local = run_sweep(p, tmp_path / "l", workers=2)
+    assert [r["status"] for r in dask.rows] == ["ok", "ok"], dask.rows
+    assert _table(dask.rows) == _table(local.rows)
+    m = [float(r["m"]) for r in dask.rows]
+    assert 0 < m[1] < m[0]                   # the error shrinks with the step
