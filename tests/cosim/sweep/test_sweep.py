@@ -236,11 +236,17 @@ def test_ctrl_c_keeps_finished_rows_and_resume_completes(tmp_path):
     assert [int(r["run"]) for r in read_rows(table)] == list(range(n))
 
 
-def test_a_worker_killed_mid_run_is_reported_and_the_sweep_finishes(tmp_path, capsys):
+def _killer(tmp_path: Path, n: int) -> Path:
+    """A sweep of the killer diagram whose run 2 SIGKILLs its worker."""
     p = tmp_path / "k.yaml"
     p.write_text(f"diagram: {DATA / 'killer.yaml'}\n"
-                 "grid: {kill.kill: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]}\n"
+                 f"grid: {{kill.kill: {[float(k) for k in range(1, n + 1)]}}}\n"
                  "metrics: {peak: max(gain.y)}\n", encoding="utf-8")
+    return p
+
+
+def test_a_worker_killed_mid_run_is_reported_and_the_sweep_finishes(tmp_path, capsys):
+    p = _killer(tmp_path, 6)
     assert main(["sweep", str(p), "--workers", "2", "-q", "-o", str(tmp_path / "out")]) == 1
     rows = read_rows(tmp_path / "out" / "results.csv")
     assert [r["status"] for r in rows] == ["ok", "ok", "died", "ok", "ok", "ok"]
@@ -254,10 +260,7 @@ def test_dask_killed_worker_is_reported_and_the_sweep_finishes(tmp_path):
     """Dask's own path: the run SIGKILLs each worker that takes it (the nanny restarts it)
     until Dask gives up with KilledWorker; its row says died, the others complete."""
     pytest.importorskip("distributed")
-    p = tmp_path / "k.yaml"
-    p.write_text(f"diagram: {DATA / 'killer.yaml'}\n"
-                 "grid: {kill.kill: [1.0, 2.0, 3.0, 4.0]}\n"
-                 "metrics: {peak: max(gain.y)}\n", encoding="utf-8")
+    p = _killer(tmp_path, 4)
     res = run_sweep(p, tmp_path / "out", workers=2, scheduler="local")
     rows = read_rows(tmp_path / "out" / "results.csv")
     assert [r["status"] for r in rows] == ["ok", "ok", "died", "ok"] == \
