@@ -131,9 +131,9 @@ def _f(s: str) -> float:
 def summary_markdown(spec: SweepSpec, groups: list[dict], n_planned: int) -> str:
     done = sum(g["n"] for g in groups)
     ok = sum(g["ok"] for g in groups)
+    diagrams = ", ".join(f"`{d}`" for d in spec.diagrams.values() or [spec.diagram])
     lines = [f"# Sweep {spec.name}", "",
-             f"Diagram {', '.join(f'`{d}`' for d in spec.diagrams.values())}; {done} of "
-             f"{n_planned} runs in the table, {ok} ok. "
+             f"Diagram {diagrams}; {done} of {n_planned} runs in the table, {ok} ok. "
              "Statistics over the ok runs of each group (the repeats); std is the sample "
              "standard deviation.", ""]
     for m in spec.metrics:
