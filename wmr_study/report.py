@@ -187,8 +187,8 @@ def step_table(study: StepStudy) -> list[str]:
         pts = dict(pts)
         slope = loglog_slope(list(pts), list(pts.values()))
         cells = [fmt(pts[h] * 1e3) if h in pts else "—" for h in hs]
-        lines.append(f"| {FORM_LABEL.get(c, c)} "
-                     f"| {d} | " + " | ".join(cells) + f" | {fmt(slope)} | {_scaling(slope, pts)} |")
+        lines.append(f"| {FORM_LABEL.get(c, c)} | {d} | " + " | ".join(cells)
+                     + f" | {fmt(slope)} | {_scaling(slope, pts)} |")
     return lines
 
 
@@ -304,8 +304,8 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
                  steps: StepStudy | None = None, *, source: str = "",
                  roundabout=(), extra: Mapping[str, list[str]] | None = None) -> Path:
     """Write report.md (and the figures); ``extra``: sections by name (table3,
-    decomposition, the check sweeps of :mod:`.checks`) and, with "numbers", ``numbers.md``: the tables docs/study.md includes
-    (``python -m wmr_study.numbers`` copies it there)."""
+    decomposition, the check sweeps of :mod:`.checks`) and, with "numbers", ``numbers.md``:
+    the tables docs/study.md includes (``python -m wmr_study.numbers`` copies it there)."""
     extra = dict(extra or {})
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -1,7 +1,8 @@
 """Expanding a sweep into its runs, in one fixed order.
 
-Order: the diagrams (when the sweep lists several), the grid (every combination, the last key varying fastest), then the zipped lists,
-then the random samples, then the Monte Carlo repeats (innermost). Run ``i`` is the same run
+Order: the diagrams (when the sweep lists several), the grid (every combination, the last
+key varying fastest), then the zipped lists, then the random samples, then the Monte Carlo
+repeats (innermost). Run ``i`` is the same run
 whatever the number of workers or the scheduler; random samples come from their own
 generator seeded by ``samples.seed``, drawn in file order.
 """
