@@ -1,7 +1,8 @@
 """``cosim report``: run the paper's cases (or read their traces) and write the report.
 
     cosim report                         # every case, 64 s each, the AFC step study, Table 3
-                                         # sweeps, the error decomposition, numbers.md
+                                         # sweeps, the error decomposition, the check sweeps,
+                                         # numbers.md
     cosim report --studies none          # the cases and the step study only
     cosim report --cases quick           # a subset, 10 s each (a minute on 2 cores)
     cosim report --cases rac_none,afc_none --stop-time 20 -o reports/two
@@ -19,7 +20,7 @@ from pathlib import Path
 
 from cosim import InputError
 
-from .cases import STEP_STUDY_STOP_TIME, select, step_study_runs
+from .cases import select
 
 
 def register(subparsers) -> None:
@@ -38,8 +39,9 @@ def register(subparsers) -> None:
                    help="a roundabout run's trace: adds its Figure 15 and tracking errors")
     p.add_argument("--studies", default="auto", metavar="auto|none|LIST",
                    help="extra studies: table3 (KF xi, Monte Carlo sweeps), decomposition "
-                        "(error sources of RAC-AFC-KF), numbers (docs/study.md include); "
-                        "auto = all three with --cases all and fresh runs, none otherwise")
+                        "(error sources of RAC-AFC-KF), checks (the amplitude, AFC floor and "
+                        "measured-AFC sweeps), numbers (docs/study.md include); auto = all "
+                        "with --cases all and fresh runs, none otherwise")
     p.add_argument("--from-traces", metavar="DIR",
                    help="read the cases' traces from DIR (or DIR/traces) instead of running")
     p.set_defaults(func=cmd_report)
@@ -78,10 +80,11 @@ def _writable(folder: Path) -> None:
 
 def cmd_report(args) -> int:
     from .report import write_report
-    from .runner import case_jobs, run_jobs, step_jobs
+    from .runner import case_jobs, run_jobs
     sel = select(args.cases, args.stop_time)
     out = Path(args.output)
     _writable(out)
+    studies = _studies(args.studies, args.cases, bool(args.from_traces))   # before any run
     for trace in args.roundabout:  # before hours of runs, not after
         if not Path(trace).is_file():
             raise InputError(f"--roundabout {trace}: no such trace file (run the roundabout "
@@ -89,27 +92,28 @@ def cmd_report(args) -> int:
     if args.from_traces:
         results, steps, note = _from_traces(Path(args.from_traces), sel, args.cases)
     else:
-        jobs = case_jobs(sel.cases, out / "traces", sel.stop_time)
-        if sel.step_study:
-            jobs += step_jobs(step_study_runs(), out / "traces",
-                              args.stop_time or STEP_STUDY_STOP_TIME)
-        done = run_jobs(jobs, args.jobs, progress=_progress)
+        done = run_jobs(case_jobs(sel.cases, out / "traces", sel.stop_time), args.jobs,
+                        progress=_progress)
         results = {c.name: done[c.name] for c in sel.cases}
-        steps = {r.name: done[r.name] for r in step_study_runs()} if sel.step_study else {}
+        steps = None
+        if sel.step_study:
+            from .step_study import spec, step_study
+            print("  step study sweep (afc_step) ...", file=sys.stderr, flush=True)
+            steps = step_study(out / "sweeps", args.jobs, spec(args.stop_time))
         note = ""
     rounds = [_roundabout(Path(t), out) for t in args.roundabout]
-    studies = _studies(args.studies, args.cases, bool(args.from_traces))
-    extra = _run_studies(studies, out, args.jobs)
+    extra = _run_studies(studies, out, args.jobs, results)
     path = write_report(out, results, steps, source=note, roundabout=rounds, extra=extra)
-    failed = [r for r in list(results.values()) + list(steps.values()) if r.status == "failed"]
+    failed = [r for r in results.values() if r.status == "failed"]
     for r in failed:
         print(f"cosim report: {r.name}: {r.status_text()}", file=sys.stderr)
+    n_steps = sum(len(p) for p in steps.series.values()) if steps else 0
     print(f"wrote {path} ({len(results)} cases" +
-          (f", {len(steps)} step-study runs" if steps else "") + ")")
+          (f", {n_steps} step-study runs" if n_steps else "") + ")")
     return 1 if failed else 0
 
 
-STUDIES = ("table3", "decomposition", "numbers")
+STUDIES = ("table3", "decomposition", "checks", "numbers")
 
 
 def _studies(spec: str, cases: str, from_traces: bool) -> tuple[str, ...]:
@@ -126,9 +130,14 @@ def _studies(spec: str, cases: str, from_traces: bool) -> tuple[str, ...]:
     return names
 
 
-def _run_studies(studies, out: Path, jobs: int) -> dict[str, list[str]]:
+def _run_studies(studies, out: Path, jobs: int, results) -> dict[str, list[str]]:
     """The extra sections by name (each runs its own sweeps or runs)."""
     extra: dict[str, list[str]] = {}
+    if "checks" in studies:
+        from .checks import checks
+        print("  check sweeps (rac_amplitude, afc_floor, afc_measured) ...", file=sys.stderr,
+              flush=True)
+        extra.update(checks(out / "sweeps", jobs, results.get("rac_none")))
     if "table3" in studies:
         from .table3 import table3
         print("  table 3 sweeps (kf_xi, kf_xi_noise) ...", file=sys.stderr, flush=True)
@@ -169,12 +178,10 @@ def _from_traces(folder: Path, sel, spec: str):
         raise InputError(f"--from-traces {folder}: no trace for "
                          + ", ".join(missing[:5]) + (" ..." if len(missing) > 5 else "")
                          + f" (expected {folder}/traces/<case>.mcap)")
-    steps = {}
+    steps = None
     if sel.step_study:
-        for r in step_study_runs():
-            p = find_trace(folder, r.name, "steps")
-            if p is not None:
-                steps[r.name] = result_from_trace(p, r.case, r.name)
+        from .step_study import from_table
+        steps = from_table(folder / "sweeps")
     note = f"Read from the traces in `{folder}`."
     if missing:
         note += " No trace for: " + ", ".join(f"`{m}`" for m in missing) + "."

@@ -16,6 +16,7 @@ import contextlib
 import hashlib
 import math
 import os
+import shutil
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -60,10 +61,10 @@ class Outcome:
 
 
 def input_files(diagram_path: str) -> list[Path]:
-    """The diagram, every file it extends, and every existing file a block parameter names
-    (relative to the diagram's folders): what a remote worker needs."""
+    """The diagram, every file it extends, its ``modules:`` files, and every existing file a
+    block parameter names (relative to the diagram's folders): what a remote worker needs."""
     spec = cosim.load(diagram_path)
-    files = [Path(f) for f in spec.texts]
+    files = [Path(f) for f in spec.texts] + [m.path for m in spec.modules if m.path]
     folders = list(dict.fromkeys(Path(f).parent for f in spec.texts))
     for bs in spec.blocks.values():
         for value in bs.params.values():
@@ -168,9 +169,10 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
             trace = task.trace
             Path(trace).parent.mkdir(parents=True, exist_ok=True)
         else:
-            fd, tmp = tempfile.mkstemp(prefix="cosim-sweep-", suffix=".mcap")
-            os.close(fd)
-            trace = tmp
+            # a fresh folder, not a pre-created file: the engine then writes the trace in
+            # place (no .partial/.failed siblings left behind, no temp path in the error)
+            tmp = tempfile.mkdtemp(prefix="cosim-sweep-")
+            trace = os.path.join(tmp, "run.mcap")
         try:
             with _fmu_reuse():
                 summary = cosim.run(spec, trace=trace, writer="inline")
@@ -188,10 +190,7 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
         out.status, out.error = "error", f"{type(exc).__name__}: {_line(exc)}"
     finally:
         if tmp:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
+            shutil.rmtree(tmp, ignore_errors=True)
     if out.status != "ok":
         out.metrics = {m.name: math.nan for m in task.metrics}
     out.wall = time.perf_counter() - t0
