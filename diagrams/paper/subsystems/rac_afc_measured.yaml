@@ -6,7 +6,7 @@ name: rac-afc-measured-controller
 inports: [pose_ref, vel_ref, acc_ref, pose, velocity, wheel_angle, motor_current]
 parameters:
   afc_form: delayed
-  afc_window: 0.05
+  afc_window: 0.02       # s: as diagrams/paper/_rac_afc_measured.yaml (docs/estimation-and-sensors.md)
 blocks:
   afc_enc: {type: encoder, params: {pulses_per_rev: 2000, accel_window: $afc_window}}
   afc_tq:  {type: torque_from_current, params: {kt: 0.265, match_window: $afc_window}}
