@@ -28,12 +28,13 @@ class _Parser(argparse.ArgumentParser):
 _FMT = argparse.RawDescriptionHelpFormatter
 
 # Commands of other packages (``cosim.commands`` entry points) are loaded only when used or
-# when the whole parser is needed (completion); ``cosim --help`` lists them from this table.
+# when the whole parser is needed (completion); ``cosim --help`` lists them with the one-line
+# help of this table and of the ``cosim.command_help`` entry points (a package's mapping
+# ``{command: {"help": ..., "example": ...}}``, in a module that is cheap to import).
 PLUGIN_HELP = {
     "fmu": "build and inspect FMUs",
-    "report": "run the paper's controller comparison, write tables and figures",
-    "plan": "plan a path through a roundabout (no simulation)",
     "draw": "draw a diagram as a picture (.svg, .png, .html)",
+    "sweep": "run a parameter sweep / Monte Carlo study (docs/sweeps.md)",
 }
 # One example per command, shown at the end of its --help.
 EXAMPLES = {
@@ -57,8 +58,6 @@ EXAMPLES = {
     "fmu": "cosim fmu build fmus/dc_motor",
     "fmu build": "cosim fmu build fmus/dc_motor -o out/",
     "fmu info": "cosim fmu info fmus/dc_motor",
-    "report": "cosim report --cases quick -o reports/quick",
-    "plan": "cosim plan --traffic left --png plan.png",
     "draw": "cosim draw diagrams/demo.yaml -o demo.svg",
 }
 
@@ -286,6 +285,20 @@ def _need(parser) -> int:
     return EXIT_BAD_INPUT
 
 
+def _plugin_texts() -> None:
+    """Add the plugin packages' one-line help and examples (``cosim.command_help``)."""
+    for ep in sorted(entry_points(group="cosim.command_help"), key=lambda e: e.name):
+        try:
+            texts = ep.load()
+            for name, text in texts.items():
+                PLUGIN_HELP.setdefault(name, text["help"])
+                if "example" in text:
+                    EXAMPLES.setdefault(name, text["example"])
+        except Exception as exc:  # a broken plugin must not break the CLI
+            print(f"cosim: warning: command help {ep.name!r} failed to load: {exc}",
+                  file=sys.stderr)
+
+
 def _plugin_points() -> dict[str, object]:
     points = {"fmu": None}  # the engine's own (cosim.fmu.cli)
     for ep in sorted(entry_points(group="cosim.commands"), key=lambda e: e.name):
@@ -294,6 +307,7 @@ def _plugin_points() -> dict[str, object]:
 
 
 def _register_plugins(sub, which: str | bool = True) -> None:
+    _plugin_texts()
     for name, ep in _plugin_points().items():
         if which is not True and which != name:  # not needed now: a stub in the listing
             stub = sub.add_parser(name, help=PLUGIN_HELP.get(name, f"(from {ep and ep.value})"),

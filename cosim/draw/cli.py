@@ -3,12 +3,14 @@ from __future__ import annotations
 
 import sys
 
+from ..cli import PLUGIN_HELP
+
 EXIT_OK, EXIT_BAD_INPUT = 0, 2
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "draw", help="draw a diagram as a picture (.svg, .png, .html)",
+        "draw", help=PLUGIN_HELP["draw"],
         description="Draw a diagram: blocks with their ports, connections with signal sizes "
                     "and element selections, sample-time colours, algebraic loops, one-step "
                     "delays and FMU blocks. A diagram that fails validation is still drawn, "

@@ -14,6 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..cli import PLUGIN_HELP
 from ..errors import CosimError, ParameterError
 from . import limits
 
@@ -25,7 +26,7 @@ def _error(message: str) -> None:
 
 def register(subparsers) -> None:
     """Add the ``fmu`` command (with ``build`` and ``info``) to an argparse subparsers object."""
-    p = subparsers.add_parser("fmu", help="build and inspect FMUs",
+    p = subparsers.add_parser("fmu", help=PLUGIN_HELP["fmu"],
                               description="Build FMUs from FMU source folders and show FMUs "
                                           "as the fmu block sees them.")
     sub = p.add_subparsers(dest="fmu_command", metavar="{build,info,export}")

@@ -10,6 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..cli import PLUGIN_HELP
+
 
 def _workers(text: str) -> int:
     try:
@@ -23,7 +25,7 @@ def _workers(text: str) -> int:
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "sweep", help="run a parameter sweep / Monte Carlo study (docs/sweeps.md)",
+        "sweep", help=PLUGIN_HELP["sweep"],
         description="Run every run of a sweep file on a local process pool or a Dask "
                     "cluster; write DIR/results.csv and DIR/summary.md.",
         epilog="example:\n  cosim sweep diagrams/sweeps/kf_xi.yaml --workers 2 -o sweeps/kf_xi",
