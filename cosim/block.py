@@ -18,13 +18,17 @@ Lifecycle (see docs/semantics.md): ``initialize(ctx)`` once; then each major ste
 ``output(t)`` (also at solver stages for continuous-time blocks), ``update(t)`` for discrete
 state, and ``derivatives(t)`` for continuous state ``self.x`` which the engine integrates;
 ``terminate()`` once at the end, also after a failure.
+
+Kernel form (optional; docs/writing-blocks.md, docs/accelerated.md): a block whose math is
+written as a :class:`Kernel` of plain functions over arrays calls ``self.use_kernel(p, z)``
+in ``initialize``; both the interpreted and the accelerated mode then run those functions.
 """
 from __future__ import annotations
 
 import math
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Sequence
+from typing import Any, Callable, ClassVar, Sequence
 
 from .errors import ParameterError
 
@@ -253,6 +257,32 @@ class RunContext:
             self.log("warning", message)
 
 
+@dataclass(frozen=True)
+class Kernel:
+    """A block's math as plain module-level functions with fixed signatures (numba-compilable:
+    floats, indexing, ``math``, helpers marked :func:`jitable`; no attributes, no allocation):
+
+    ``output(t, p, x, z, u, y)``, ``update(t, p, x, z, u, y)``,
+    ``derivatives(t, p, x, z, u, dx)``; ``p`` the parameters (floats, read only), ``x`` the
+    continuous state, ``z`` the discrete state (the update writes it), ``u`` / ``y`` tuples of
+    the input / output ports in declaration order, ``dx`` the derivative to fill.
+    """
+
+    output: Callable | None = None
+    update: Callable | None = None
+    derivatives: Callable | None = None
+
+
+JITABLE: list[Callable] = []
+"""Helpers that kernels call (see :func:`jitable`); the accelerated mode compiles them."""
+
+
+def jitable(fn: Callable) -> Callable:
+    """Mark a plain helper function as callable from kernels (it stays plain Python)."""
+    JITABLE.append(fn)
+    return fn
+
+
 class Block:
     """Base class of all blocks. See the module docstring for the contract."""
 
@@ -262,6 +292,7 @@ class Block:
     params: ClassVar[tuple[Param, ...]] = ()
     sample_time: ClassVar[float] = CONTINUOUS
     n_states: ClassVar[int | str] = 0
+    kernel: ClassVar[Kernel | None] = None
 
     def __init_subclass__(cls, **kw):
         super().__init_subclass__(**kw)
@@ -339,13 +370,49 @@ class Block:
     def terminate(self) -> None:
         """Release resources; called once, also after a failure."""
 
+    # ---- kernel form --------------------------------------------------------------
+    def use_kernel(self, p: Sequence[float] = (), z: Sequence[float] = (),
+                   interpreted: bool = True) -> None:
+        """Run this instance through ``self.kernel`` (call in initialize): parameters ``p``
+        and discrete state ``z`` (lists of floats, kept); output/update/derivatives become
+        calls of the kernel's functions over the bound port lists. ``interpreted=False``
+        keeps the block's own methods for the interpreted mode (a block whose methods are
+        generated from the same per-element math the kernel calls)."""
+        k = self.kernel
+        p, z = list(p), list(z)
+        self.kernel_args = (p, z)
+        if not interpreted:
+            return
+        ins, outs = self.port_specs()
+        u = tuple(getattr(self, q.name) for q in ins)
+        y = tuple(getattr(self, q.name) for q in outs)
+        x = self.x
+        if k.output is not None:
+            f = k.output
+            self.output = lambda t: f(t, p, x, z, u, y)
+        if k.update is not None:
+            g = k.update
+            self.update = lambda t: g(t, p, x, z, u, y)
+        if k.derivatives is not None:
+            d, n = k.derivatives, len(x)
+
+            def derivatives(t: float) -> list:
+                dx = [0.0] * n
+                d(t, p, x, z, u, dx)
+                return dx
+            self.derivatives = derivatives
+
+    def kernel_data(self) -> tuple[list[float], list[float]] | None:
+        """(p, z) given to :meth:`use_kernel`, or None: this instance has no kernel form."""
+        return getattr(self, "kernel_args", None)
+
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r}>"
 
 
 RESERVED_NAMES: frozenset[str] = frozenset(
     {n for n in vars(Block) if not n.startswith("_")}  # attributes and methods of Block
-    | {"name", "x", "ctx", "state_names"})
+    | {"name", "x", "ctx", "state_names", "kernel_args"})
 """Names a port or parameter may not take: every public attribute and method of
 :class:`Block`, the instance attributes ``name`` and ``x``, ``ctx`` (what initialize is
 handed) and ``state_names`` (the optional per-block list of state names)."""

@@ -95,6 +95,8 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     _add_no_modules(r)
     r.add_argument("--isolate-fmus", action="store_true",
                    help="run every fmu block (isolate: auto) in its own process")
+    r.add_argument("--accelerated", action="store_true",
+                   help="compile the diagram (simulation.mode: accelerated; needs numba)")
     r.set_defaults(func=cmd_run)
 
     v = _add(sub, "validate", "check diagrams without running them",
@@ -264,6 +266,8 @@ def cmd_run(args) -> int:
     from .runner import run_diagram
     if args.isolate_fmus:   # the same as the diagram's simulation.fmu_isolation: process
         args.set = [*args.set, "simulation.fmu_isolation=process"]
+    if args.accelerated:
+        args.set = [*args.set, "simulation.mode=accelerated"]
     model = _load_model(args.diagram, args.set, args.stop_time, args.no_modules)
     out = None if args.no_record else (args.output or str(Path("traces") /
                                                           f"{Path(args.diagram).stem}.mcap"))

@@ -25,7 +25,8 @@ from .yamlsrc import KEY, Marks, load_file, load_text
 
 TOP_KEYS = ("name", "description", "extends", "modules", "simulation", "parameters", "blocks",
             "connections", "record")
-SIM_KEYS = ("step", "stop_time", "solver", "seed", "algebraic_loops", "fmu_isolation")
+SIM_KEYS = ("step", "stop_time", "solver", "seed", "algebraic_loops", "fmu_isolation", "mode")
+MODES = ("interpreted", "auto", "accelerated")  # docs/accelerated.md
 FMU_ISOLATION = ("none", "process")
 LOOP_KEYS = ("mode", "method", "tolerance", "max_iterations", "allow")
 LOOP_METHODS = ("newton", "anderson")
@@ -102,6 +103,7 @@ class SimulationSpec:
     seed: int = 0
     loops: LoopPolicy = field(default_factory=LoopPolicy)
     fmu_isolation: str | None = None  # the default of every fmu block's isolate: auto
+    mode: str = "interpreted"         # interpreted | auto | accelerated (docs/accelerated.md)
 
 
 @dataclass
@@ -530,6 +532,12 @@ def _parse_simulation(s, W, P) -> SimulationSpec:
                                   "process"))
         else:
             out.fmu_isolation = v
+    if "mode" in s:
+        if s["mode"] in MODES:
+            out.mode = s["mode"]
+        else:
+            P.append(Problem(f"mode must be one of {', '.join(MODES)}, got {s['mode']!r}",
+                             W("simulation", "mode"), hint="see docs/accelerated.md"))
     if "algebraic_loops" in s:
         out.loops = _parse_loops(s["algebraic_loops"], W, P)
     return out

@@ -66,7 +66,7 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     ``NAME.failed.mcap`` / ``NAME.stopped.mcap`` and the old trace is left untouched.
     """
     every = record_every(model)
-    sim = Simulation(model, record_every=every)
+    sim = make_simulation(model, every)
     rec = None
     n_channels = 0
     target = writing = trace_path
@@ -130,6 +130,15 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
                                          failure)
     return RunSummary(model, result, trace_path if rec else None, n_channels,
                       getattr(sim, "stop_signal", None))
+
+
+def make_simulation(model: Model, every: int = 1) -> Simulation:
+    """The master for ``simulation.mode``: interpreted, or compiled (auto / accelerated)."""
+    mode = model.spec.simulation.mode
+    if mode == "interpreted":
+        return Simulation(model, record_every=every)
+    from .accel import AcceleratedSimulation
+    return AcceleratedSimulation(model, record_every=every, mode=mode)
 
 
 def sibling(path: str, what: str) -> str:

@@ -6,7 +6,7 @@ first line ``# yaml-language-server: $schema=../docs/diagram.schema.json``.
 from __future__ import annotations
 
 from .block import REQUIRED
-from .diagram import FMU_ISOLATION, LOOP_KEYS, RECORD_KINDS, SOLVERS
+from .diagram import FMU_ISOLATION, LOOP_KEYS, MODES, RECORD_KINDS, SOLVERS
 from .registry import Registry, default_registry
 
 _NUM = {"type": "number"}
@@ -106,6 +106,8 @@ def diagram_schema(registry: Registry | None = None) -> dict:
                 "seed": {"type": "integer", "minimum": 0},
                 "fmu_isolation": {"enum": list(FMU_ISOLATION),
                                   "description": "default of every fmu block's isolate: auto"},
+                "mode": {"enum": list(MODES), "description": "interpreted; auto: compiled "
+                         "when every block has a kernel; accelerated: compiled or exit 2"},
                 "algebraic_loops": loops}},
             "parameters": {"type": "object", "description": "shared values, used as $name"},
             "blocks": {"type": "object",

@@ -109,6 +109,43 @@ def product(rows, z) -> list[float]:
     return out
 
 
+def dense_params(A, B, C, D) -> list[float]:
+    """The kernel parameters of (A, B, C, D): [n, m, p, [A|B] row by row, [C|D] row by row]."""
+    n, m, p = len(A), len(D[0]), len(D)
+    ab = [float(v) for a, b in zip(A, B) for v in list(a) + list(b)]
+    cd = [float(v) for c, d in zip(C, D) for v in list(c) + list(d)]
+    return [float(n), float(m), float(p)] + ab + cd
+
+
+def linear_output(t, p, x, z, u, y):
+    """Kernel: y = [C|D] [x; u] over the non-zero entries, summed from 0.0 (as ``product``)."""
+    n, m, q = int(p[0]), int(p[1]), int(p[2])
+    w = n + m
+    base = 3 + n * w
+    out, v = y[0], u[0]
+    for r in range(q):
+        acc = 0.0
+        for j in range(w):
+            c = p[base + r * w + j]
+            if c != 0.0:
+                acc += c * (x[j] if j < n else v[j - n])
+        out[r] = acc
+
+
+def linear_derivatives(t, p, x, z, u, dx):
+    """Kernel: dx = [A|B] [x; u] over the non-zero entries, summed from 0.0."""
+    n, m = int(p[0]), int(p[1])
+    w = n + m
+    v = u[0]
+    for r in range(n):
+        acc = 0.0
+        for j in range(w):
+            c = p[3 + r * w + j]
+            if c != 0.0:
+                acc += c * (x[j] if j < n else v[j - n])
+        dx[r] = acc
+
+
 def _strip(coeffs: list[float]) -> list[float]:
     i = 0
     while i < len(coeffs) and coeffs[i] == 0.0:
@@ -125,6 +162,7 @@ class LinearSystem:
 
     def _set_system(self, A, B, C, D) -> None:
         """Store the system as the sparse rows of [A|B] and [C|D] (or C) the steps use."""
+        self._dense = dense_params(A, B, C, D)
         self._n, self._m, self._p = len(A), len(D[0]), len(D)
         self._feedthrough = any_nonzero(D)
         self._AB = stacked(A, B)

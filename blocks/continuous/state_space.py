@@ -1,10 +1,10 @@
 """Continuous-time linear state-space system."""
 from __future__ import annotations
 
-from cosim.block import CONTINUOUS, Block
+from cosim.block import CONTINUOUS, Block, Kernel
 
 from .linear import (STATE_SPACE_PORTS_AND_PARAMS, LinearSystem, check_state_space,
-                     check_vector_length, product)
+                     check_vector_length, linear_derivatives, linear_output, product)
 
 
 class StateSpace(LinearSystem, Block):
@@ -28,6 +28,7 @@ class StateSpace(LinearSystem, Block):
 
     def initialize(self, ctx) -> None:
         self.x[:] = self._x0
+        self.use_kernel(self._dense)
         self.output(0.0)
 
     def output(self, t: float) -> None:
@@ -36,3 +37,6 @@ class StateSpace(LinearSystem, Block):
 
     def derivatives(self, t: float):
         return product(self._AB, self.x + self.u)
+
+
+StateSpace.kernel = Kernel(output=linear_output, derivatives=linear_derivatives)

@@ -1,7 +1,7 @@
 """Gain: scalar, elementwise or matrix."""
 from __future__ import annotations
 
-from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
+from cosim.block import CONTINUOUS, INHERIT, Block, Kernel, Param, Port, jitable
 from cosim.errors import ParameterError
 
 from blocks.continuous.linear import sparse_rows
@@ -66,12 +66,47 @@ class Gain(Block):
             self._math = ElementMath(scale, self.y, [[{"k": ks[i], "u": (u, i)}]
                                                      for i in range(len(u))])
         self.output = self._math.compile("gain_output", owner=self)
+        if mode == _MATRIX:
+            dense = [0.0] * (len(k) * self._cols)
+            for r, row in enumerate(k):
+                for j, c in row:
+                    dense[r * self._cols + j] = c
+            p = [float(mode), float(self._cols)] + dense
+        else:
+            p = [float(mode), float(len(u))] + ([k] if mode == _SCALAR else list(k))
+        self.use_kernel(p, interpreted=False)
 
     def output(self, t: float) -> None:
         """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
         self._math.evaluate(t)
 
 
+@jitable
 def scale(k, u):
     """The math of the gain, per term: k u."""
     return k * u
+
+
+def gain_output(t, p, x, z, u, y):
+    """Kernel: p = [mode (0 scalar, 1 elementwise, 2 matrix), columns, k or K row by row];
+    a matrix row sums its non-zero terms from 0.0, as the interpreted form does."""
+    out, v = y[0], u[0]
+    mode = p[0]
+    if mode == 0.0:
+        for i in range(len(out)):
+            out[i] = scale(p[2], v[i])
+    elif mode == 1.0:
+        for i in range(len(out)):
+            out[i] = scale(p[2 + i], v[i])
+    else:
+        cols = int(p[1])
+        for r in range(len(out)):
+            acc = 0.0
+            for j in range(cols):
+                c = p[2 + r * cols + j]
+                if c != 0.0:
+                    acc = acc + scale(c, v[j])
+            out[r] = acc
+
+
+Gain.kernel = Kernel(output=gain_output)

@@ -1,7 +1,7 @@
 """Saturation: clamp a signal between limits."""
 from __future__ import annotations
 
-from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
+from cosim.block import CONTINUOUS, INHERIT, Block, Kernel, Param, Port, jitable
 from cosim.errors import ParameterError
 
 from .specialise import ElementMath
@@ -46,12 +46,26 @@ class Saturation(Block):
                 for i, (lo, hi) in enumerate(self._limits)]
         self._math = ElementMath(clamp, self.y, rows)
         self.output = self._math.compile("saturation_output", owner=self)
+        self.use_kernel([lo for lo, _ in self._limits] + [hi for _, hi in self._limits],
+                        interpreted=False)
 
     def output(self, t: float) -> None:
         """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
         self._math.evaluate(t)
 
 
+@jitable
 def clamp(u, lower, upper):
     """The math of the saturation, per element: min(max(u, lower), upper) (NaN passes)."""
     return lower if u < lower else upper if u > upper else u
+
+
+def saturation_output(t, p, x, z, u, y):
+    """Kernel: p = [lower_1..n, upper_1..n]."""
+    out, v = y[0], u[0]
+    n = len(out)
+    for i in range(n):
+        out[i] = clamp(v[i], p[i], p[n + i])
+
+
+Saturation.kernel = Kernel(output=saturation_output)

@@ -1,7 +1,7 @@
 """Sum of several signals with signs."""
 from __future__ import annotations
 
-from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
+from cosim.block import CONTINUOUS, INHERIT, Block, Kernel, Param, Port, jitable
 from cosim.errors import ParameterError
 
 from .specialise import ElementMath
@@ -43,12 +43,27 @@ class Sum(Block):
         rows = [[{"s": s, "u": (u, i)} for s, u in terms] for i in range(len(self.y))]
         self._math = ElementMath(signed, self.y, rows, start=0.0)
         self.output = self._math.compile("sum_output", owner=self)
+        self.use_kernel([1.0 if s == "+" else -1.0 for s in self.signs], interpreted=False)
 
     def output(self, t: float) -> None:
         """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
         self._math.evaluate(t)
 
 
+@jitable
 def signed(s, u):
     """The math of the sum, per term: s u (s = +1 or -1), added to 0.0 left to right."""
     return s * u
+
+
+def sum_output(t, p, x, z, u, y):
+    """Kernel: p = the signs (+1.0 / -1.0), one per input."""
+    out = y[0]
+    for i in range(len(out)):
+        acc = 0.0
+        for j in range(len(p)):
+            acc = acc + signed(p[j], u[j][i])
+        out[i] = acc
+
+
+Sum.kernel = Kernel(output=sum_output)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
 
 from blocks.math.specialise import TIME, ElementMath
 from blocks.math.vectors import as_vector, common_length, fit
@@ -42,6 +42,7 @@ class Step(Block):
                 for b, a in zip(self._before, self._after)]
         self._math = ElementMath(step, self.y, rows)
         self.output = self._math.compile("step_output", owner=self)
+        self.use_kernel([self.time] + list(self._before) + list(self._after), interpreted=False)
         self.output(0.0)
 
     def output(self, t: float) -> None:
@@ -49,6 +50,18 @@ class Step(Block):
         self._math.evaluate(t)
 
 
+@jitable
 def step(before, after, t, time):
     """The math of the step source, per element."""
     return after if t >= time else before
+
+
+def step_output(t, p, x, z, u, y):
+    """Kernel: p = [time, before_1..n, after_1..n]."""
+    out = y[0]
+    n = len(out)
+    for i in range(n):
+        out[i] = step(p[1 + i], p[1 + n + i], t, p[0])
+
+
+Step.kernel = Kernel(output=step_output)

@@ -124,6 +124,18 @@ class Recorder:
             self._last_flush = now
 
     # -- public API
+    @property
+    def buffers(self) -> list[list]:
+        """The lists a row captures, in column order (after the step k)."""
+        return list(self._buffers)
+
+    def capture_rows(self, rows) -> None:
+        """Record many steps at once (the accelerated mode's chunks): ``rows`` is a 2-D
+        array, column 0 the step k, then the values of :attr:`buffers`."""
+        self._flat.extend(rows.ravel().tolist())
+        if len(self._flat) >= self._limit[0]:
+            self._flush_rows()
+
     def flush(self) -> None:
         """Hand the pending rows and sparse messages to the writer now."""
         if not self._done:

@@ -1,0 +1,122 @@
+"""The accelerated mode's core: same traces as the interpreted mode, fallbacks, errors."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+import cosim  # noqa: E402
+from cosim.block import Block, Port  # noqa: E402
+from cosim.errors import InputError, RunError  # noqa: E402
+from cosim.recording import read_signals  # noqa: E402
+from cosim.registry import Registry  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+@pytest.fixture(autouse=True)
+def _cache(tmp_path_factory, monkeypatch):
+    monkeypatch.setenv("COSIM_ACCEL_CACHE", str(tmp_path_factory.getbasetemp() / "accel"))
+
+
+def run_both(spec_or_path, tmp_path, overrides=()):
+    out = {}
+    for mode in ("interpreted", "accelerated"):
+        trace = tmp_path / f"{mode}.mcap"
+        cosim.run(spec_or_path, trace, overrides=[*overrides, f"simulation.mode={mode}"],
+                  writer="inline")
+        out[mode] = read_signals(trace, None)
+    return out["interpreted"], out["accelerated"]
+
+
+def assert_same(a, b, rel=1e-12):
+    assert a.keys() == b.keys() and a
+    for topic in a:
+        np.testing.assert_array_equal(a[topic].t_ns, b[topic].t_ns)
+        for f, va in a[topic].fields.items():
+            vb = b[topic].fields[f]
+            scale = max(1.0, float(np.nanmax(np.abs(va)))) if va.size else 1.0
+            assert np.nanmax(np.abs(va - vb), initial=0.0) <= rel * scale, (topic, f)
+
+
+def test_demo_matches_interpreted(tmp_path):
+    a, b = run_both(str(ROOT / "diagrams/demo.yaml"), tmp_path, ["simulation.stop_time=1.0"])
+    assert len(a["/plant/y"].t_ns) == 1001
+    assert_same(a, b)
+
+
+LOOP = """
+name: loop
+simulation: {step: 0.01, stop_time: 0.5, solver: rk4, algebraic_loops: solve}
+blocks:
+  ref: {type: step, params: {time: 0.1, after: 2.0}}
+  err: {type: sum, params: {signs: "+-"}}
+  k:   {type: gain, params: {k: 0.5}}
+  lag: {type: transfer_fn, params: {num: [1.0], den: [0.2, 1.0]}}
+connections: [ref.y -> err.u1, k.y -> err.u2, err.y -> k.u, err.y -> lag.u]
+record: {every: 0.01, signals: [err.y, k.y, lag.y]}
+"""
+
+
+def test_algebraic_loop_matches_interpreted(tmp_path):
+    a, b = run_both(cosim.loads(LOOP), tmp_path)
+    # e = r - 0.5 e: e = r / 1.5
+    assert a["/err/y"]["value"][-1] == pytest.approx(2.0 / 1.5, rel=1e-9)
+    assert_same(a, b)
+
+
+class Opaque(Block):
+    """A third-party block in the current contract (no kernel)."""
+
+    inputs = (Port("u", size=1),)
+    outputs = (Port("y", size=1),)
+
+    def output(self, t):
+        self.y[0] = 3.0 * self.u[0]
+
+
+THIRD = """
+name: third
+simulation: {step: 0.01, stop_time: 0.2, mode: MODE}
+blocks:
+  ref: {type: step, params: {time: 0.05}}
+  op:  {type: opaque}
+connections: [ref.y -> op.u]
+"""
+
+
+def _third(mode):
+    reg = Registry.default().extended({"opaque": Opaque})
+    return cosim.check(cosim.loads(THIRD.replace("MODE", mode)), registry=reg)
+
+
+def test_block_without_kernel_fails_when_required():
+    with pytest.raises(InputError, match=r"block 'op' \(opaque\) has no kernel form"):
+        cosim.run(_third("accelerated"))
+
+
+def test_block_without_kernel_runs_interpreted_in_auto(capsys):
+    summary = cosim.run(_third("auto"))
+    assert summary.result.completed and summary.result.steps == 21
+    assert any("running interpreted: block 'op'" in w for w in summary.result.warnings)
+
+
+def test_nonfinite_names_block_port_time(tmp_path):
+    spec = cosim.loads("""
+name: nan
+simulation: {step: 0.01, stop_time: 1.0, mode: accelerated}
+blocks:
+  ref: {type: step, params: {time: 0.3, after: 1.0e308}}
+  g:   {type: gain, params: {k: 10.0}}
+connections: [ref.y -> g.u]
+""")
+    with pytest.raises(RunError) as err:
+        cosim.run(spec, tmp_path / "nan.mcap")
+    msg = str(err.value)
+    assert "'g'" in msg and "Inf" in msg and "0.3" in msg and "y" in msg
+    got = read_signals(tmp_path / "nan.failed.mcap" if (tmp_path / "nan.failed.mcap").exists()
+                       else tmp_path / "nan.mcap", None)
+    assert len(got["/g/y"].t_ns) == 30   # steps before t = 0.3 were recorded
