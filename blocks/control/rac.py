@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port
 from cosim.errors import ParameterError
 
 from blocks.control.afc import IN_HIGH, IN_LOW, InertiaClip
+from blocks.math.kernel_math import remainder
 from blocks.robot.model import RobotModel
 from blocks.robot.params import (
     ACCEL_UNITS, INERTIA_SOURCE, POSE, POSE_UNITS, ROBOT_PARAMS, VELOCITY_UNITS, WHEELS)
@@ -91,6 +92,9 @@ class Rac(Block):
         self._kp = tuple(self.kp)
         self._kd = tuple(self.kd)
         self._clip = InertiaClip("RAC", IN_LOW * md.m11, IN_HIGH * md.m11, ctx.warn)
+        if not self._use_input:  # the clip's warning is Python: an input IN stays interpreted
+            self.use_kernel([*self._kp, *self._kd, float(self._lookahead), float(self._exact),
+                             md.r, md.b, md.d, md.m11, md.m12, md.kc, *self._in])
 
     def output(self, t: float) -> None:
         xr, yr, pr = self.pose_ref
@@ -130,3 +134,47 @@ class Rac(Block):
         err[0] = ex
         err[1] = ey
         err[2] = ep
+
+
+def rac_output(t, p, x, z, u, y):
+    """Kernel of eq 13 (fixed inertia or computed torque): p = [kp(3), kd(3), lookahead,
+    computed_torque, r, b, d, m11, m12, kc, IN_r, IN_l]; the same arithmetic as output."""
+    xr, yr, pr = u[0][0], u[0][1], u[0][2]
+    vxr, vyr, wr_ = u[1][0], u[1][1], u[1][2]
+    axr, ayr, apr = u[2][0], u[2][1], u[2][2]
+    px, py, pp = u[3][0], u[3][1], u[3][2]
+    vx, vy, w = u[4][0], u[4][1], u[4][2]
+    ex, ey = xr - px, yr - py
+    ep = remainder(pr - pp, _TWO_PI)
+    ax = axr + p[3] * (vxr - vx) + p[0] * ex
+    ay = ayr + p[4] * (vyr - vy) + p[1] * ey
+    r, b, d = p[8], p[9], p[10]
+    c, s = math.cos(pp), math.sin(pp)
+    v = c * vx + s * vy
+    a_lat = c * ay - s * ax - w * v
+    v_dot = c * ax + s * ay + d * w * w
+    if p[6] == 1.0:
+        w_dot = a_lat / d
+    else:
+        w_dot = (d * a_lat + apr + p[5] * (wr_ - w) + p[2] * ep) / (1.0 + d * d)
+    acc_r = (v_dot + b * w_dot) / r
+    acc_l = (v_dot - b * w_dot) / r
+    y[0][0] = acc_r
+    y[0][1] = acc_l
+    if p[7] == 1.0:
+        er, el = (v + b * w) / r, (v - b * w) / r
+        vv = 0.5 * r * (er + el)
+        ww = 0.5 * r * (er - el) / b
+        k = p[13] * ww
+        cr, cl = k * (vv / b - ww), k * (-vv / b - ww)
+        y[1][0] = p[11] * acc_r + p[12] * acc_l + cr
+        y[1][1] = p[12] * acc_r + p[11] * acc_l + cl
+    else:
+        y[1][0] = p[14] * acc_r
+        y[1][1] = p[15] * acc_l
+    y[2][0] = ex
+    y[2][1] = ey
+    y[2][2] = ep
+
+
+Rac.kernel = Kernel(output=rac_output)

@@ -1,7 +1,7 @@
 """Constant disturbance torques on the two wheels."""
 from __future__ import annotations
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port
 from blocks.robot.params import WHEELS
 
 
@@ -18,7 +18,17 @@ class ConstantTorque(Block):
     sample_time = CONTINUOUS
 
     def initialize(self, ctx) -> None:
-        self.torque[:] = self.value
+        self.use_kernel(self.value)
+        self.output(0.0)
 
-    def output(self, t: float) -> None:
-        self.torque[0], self.torque[1] = self.value
+    def output(self, t: float) -> None:  # replaced by the kernel in initialize
+        constant_output(t, self.value, self.x, (), (), (self.torque,))
+
+
+def constant_output(t, p, x, z, u, y):
+    """Kernel: torque = p (the value)."""
+    y[0][0] = p[0]
+    y[0][1] = p[1]
+
+
+ConstantTorque.kernel = Kernel(output=constant_output)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port
 from cosim.errors import ParameterError
 
 from .presets import MOTOR
@@ -83,24 +83,43 @@ class DcMotor(Block):
     def initialize(self, ctx) -> None:
         if not self._ideal:
             self.x[:] = [0.0, 0.0]
+        # p: ideal, current mode, kt, 1/tau_i (current loop), R, ke, 1/L (voltage)
+        current = self.mode == "current"
+        self.use_kernel([float(self._ideal), float(current), self.kt,
+                         1.0 / self.tau_i if current and not self._ideal else 0.0,
+                         self.R, self.ke, 0.0 if current else 1.0 / self.L])
         self.output(0.0)
 
-    def output(self, t: float) -> None:
-        if self._ideal:
-            ir, il = self.command
-        else:
-            ir, il = self.x
-        self.current[0] = ir
-        self.current[1] = il
-        self.tau[0] = self.kt * ir
-        self.tau[1] = self.kt * il
+    def output(self, t: float) -> None:  # replaced by the kernel in initialize
+        pass
 
-    def derivatives(self, t: float):
-        ir, il = self.x
-        ur, ul = self.command
-        if self.mode == "current":
-            k = 1.0 / self.tau_i
-            return (k * (ur - ir), k * (ul - il))
-        wr, wl = self.omega
-        R, ke, k = self.R, self.ke, 1.0 / self.L
-        return (k * (ur - R * ir - ke * wr), k * (ul - R * il - ke * wl))
+
+def motor_output(t, p, x, z, u, y):
+    """Kernel: tau = K_t i (eq 14 text); i = command (ideal) or the state."""
+    cmd, tau, cur = u[0], y[0], y[1]
+    if p[0] == 1.0:
+        ir, il = cmd[0], cmd[1]
+    else:
+        ir, il = x[0], x[1]
+    cur[0] = ir
+    cur[1] = il
+    tau[0] = p[2] * ir
+    tau[1] = p[2] * il
+
+
+def motor_derivatives(t, p, x, z, u, dx):
+    """Kernel: di/dt = (command - i)/tau_i, or (V - R i - ke omega)/L."""
+    ir, il = x[0], x[1]
+    ur, ul = u[0][0], u[0][1]
+    if p[1] == 1.0:
+        k = p[3]
+        dx[0] = k * (ur - ir)
+        dx[1] = k * (ul - il)
+    else:
+        wr, wl = u[1][0], u[1][1]
+        R, ke, k = p[4], p[5], p[6]
+        dx[0] = k * (ur - R * ir - ke * wr)
+        dx[1] = k * (ul - R * il - ke * wl)
+
+
+DcMotor.kernel = Kernel(output=motor_output, derivatives=motor_derivatives)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
 
 from .model import RobotModel
 from .params import (
@@ -73,49 +73,70 @@ class DiffDrive(Block):
 
     def initialize(self, ctx) -> None:
         md = self.model
-        self._r, self._b, self._d = md.r, md.b, md.d
-        self._inv11, self._inv12, self._kc = md.inv11, md.inv12, md.kc
         self.x[:] = list(self.pose0) + [0.0, 0.0] + list(self.wheel_speed0)
+        self.use_kernel([md.r, md.b, md.d, md.inv11, md.inv12, md.kc, float(self.accel_output)])
         self.output(0.0)
 
-    def _accel(self, wr: float, wl: float) -> tuple[float, float]:
-        """eta_dot = M_red^-1 (torque + disturbance - c(eta))."""
-        b = self._b
-        v = 0.5 * self._r * (wr + wl)
-        w = 0.5 * self._r * (wr - wl) / b
-        k = self._kc * w
-        tau, dist = self.torque, self.disturbance
-        fr = tau[0] + dist[0] - k * (v / b - w)
-        fl = tau[1] + dist[1] + k * (v / b + w)
-        return self._inv11 * fr + self._inv12 * fl, self._inv12 * fr + self._inv11 * fl
+    def output(self, t: float) -> None:  # replaced by the kernel in initialize
+        pass
 
-    def output(self, t: float) -> None:
-        x, y, phi, thr, thl, wr, wl = self.x
-        r, d = self._r, self._d
-        v = 0.5 * r * (wr + wl)
-        w = 0.5 * r * (wr - wl) / self._b
-        c, s = math.cos(phi), math.sin(phi)
-        self.pose[0] = x
-        self.pose[1] = y
-        self.pose[2] = phi
-        vel = self.velocity
-        vel[0] = v * c - d * w * s
-        vel[1] = v * s + d * w * c
-        vel[2] = w
-        self.body_velocity[0] = v
-        self.body_velocity[1] = w
-        self.wheel_angle[0] = thr
-        self.wheel_angle[1] = thl
-        self.wheel_speed[0] = wr
-        self.wheel_speed[1] = wl
-        if self.accel_output:
-            self.wheel_accel[0], self.wheel_accel[1] = self._accel(wr, wl)
 
-    def derivatives(self, t: float):
-        phi, wr, wl = self.x[2], self.x[5], self.x[6]
-        r, d = self._r, self._d
-        v = 0.5 * r * (wr + wl)
-        w = 0.5 * r * (wr - wl) / self._b
-        c, s = math.cos(phi), math.sin(phi)
-        ar, al = self._accel(wr, wl)
-        return (v * c - d * w * s, v * s + d * w * c, w, wr, wl, ar, al)
+@jitable
+def wheel_accel(p, tau, dist, wr, wl):
+    """eta_dot = M_red^-1 (torque + disturbance - c(eta)) (eq 12 reduced); p as the kernel's."""
+    b = p[1]
+    v = 0.5 * p[0] * (wr + wl)
+    w = 0.5 * p[0] * (wr - wl) / b
+    k = p[5] * w
+    fr = tau[0] + dist[0] - k * (v / b - w)
+    fl = tau[1] + dist[1] + k * (v / b + w)
+    return p[3] * fr + p[4] * fl, p[4] * fr + p[3] * fl
+
+
+@jitable
+def body_motion(p, x):
+    """(V, phi_dot, x_dot, y_dot) from the state (eq 2-6); p as the kernel's."""
+    phi, wr, wl = x[2], x[5], x[6]
+    d = p[2]
+    v = 0.5 * p[0] * (wr + wl)
+    w = 0.5 * p[0] * (wr - wl) / p[1]
+    c, s = math.cos(phi), math.sin(phi)
+    return v, w, v * c - d * w * s, v * s + d * w * c
+
+
+def plant_output(t, p, x, z, u, y):
+    """Kernel: p = [r, b, d, inv11, inv12, kc, accel_output]; eq 2-6 outputs."""
+    v, w, xd, yd = body_motion(p, x)
+    pose, vel, body, angle, speed = y[0], y[1], y[2], y[3], y[4]
+    pose[0] = x[0]
+    pose[1] = x[1]
+    pose[2] = x[2]
+    vel[0] = xd
+    vel[1] = yd
+    vel[2] = w
+    body[0] = v
+    body[1] = w
+    angle[0] = x[3]
+    angle[1] = x[4]
+    speed[0] = x[5]
+    speed[1] = x[6]
+    if p[6] == 1.0:
+        ar, al = wheel_accel(p, u[0], u[1], x[5], x[6])
+        y[5][0] = ar
+        y[5][1] = al
+
+
+def plant_derivatives(t, p, x, z, u, dx):
+    """Kernel: q_dot = S(q) eta (eq 6) and eta_dot (eq 12 reduced)."""
+    v, w, xd, yd = body_motion(p, x)
+    ar, al = wheel_accel(p, u[0], u[1], x[5], x[6])
+    dx[0] = xd
+    dx[1] = yd
+    dx[2] = w
+    dx[3] = x[5]
+    dx[4] = x[6]
+    dx[5] = ar
+    dx[6] = al
+
+
+DiffDrive.kernel = Kernel(output=plant_output, derivatives=plant_derivatives)

@@ -117,6 +117,7 @@ class RoundaboutReference(Trajectory):
         return self.mission.result
 
     def initialize(self, ctx) -> None:
+        self.use_path_kernel()   # the planner ran in check; the per-step lookup is the kernel
         self.output(0.0)
         if ctx.log is not None:
             ctx.log("info", self.summary())

@@ -10,7 +10,10 @@ import math
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
+from cosim.block import jitable
 from cosim.errors import ParameterError
+
+from blocks.math.kernel_math import remainder
 
 _TWO_PI = 2.0 * math.pi
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(5)
@@ -55,32 +58,47 @@ class ArcLengthSpline:
         heads = np.unwrap(np.arctan2(d1[:, 1], d1[:, 0]))
         self._segs = [tuple(float(v) for v in (*c[:, i, 0], *c[:, i, 1], heads[i]))
                       for i in range(n)]
+        self._packed = self.packed
+
+    @property
+    def packed(self) -> list[float]:
+        """[length, knot spacing, n, then 9 numbers per segment]: what :func:`spline_at` reads."""
+        return [self.length, self._dx, float(self._n)] + [v for seg in self._segs for v in seg]
 
     def at(self, s: float):
         """(x, y, x', y', x'', y'', phi, phi', phi'') at arc length s (clamped to the path)."""
-        i = int(s / self._dx)
-        if i < 0:
-            i = 0
-        elif i >= self._n:
-            i = self._n - 1
-        if s > self.length:
-            s = self.length
-        elif s < 0.0:
-            s = 0.0
-        x3, x2, x1, x0, y3, y2, y1, y0, h = self._segs[i]
-        q = s - i * self._dx
-        x = ((x3 * q + x2) * q + x1) * q + x0
-        y = ((y3 * q + y2) * q + y1) * q + y0
-        dx = (3.0 * x3 * q + 2.0 * x2) * q + x1
-        dy = (3.0 * y3 * q + 2.0 * y2) * q + y1
-        ddx = 6.0 * x3 * q + 2.0 * x2
-        ddy = 6.0 * y3 * q + 2.0 * y2
-        n2 = dx * dx + dy * dy
-        cross = dx * ddy - dy * ddx
-        k = cross / n2
-        dk = (dx * 6.0 * y3 - dy * 6.0 * x3) / n2 - 2.0 * cross * (dx * ddx + dy * ddy) / (n2 * n2)
-        phi = h + math.remainder(math.atan2(dy, dx) - h, _TWO_PI)
-        return x, y, dx, dy, ddx, ddy, phi, k, dk
+        return spline_at(self._packed, 0, s)
+
+
+@jitable
+def spline_at(p, o, s):
+    """:meth:`ArcLengthSpline.at` over ``p[o:]`` = the spline's ``packed`` form."""
+    length, step, n = p[o], p[o + 1], int(p[o + 2])
+    i = int(s / step)
+    if i < 0:
+        i = 0
+    elif i >= n:
+        i = n - 1
+    if s > length:
+        s = length
+    elif s < 0.0:
+        s = 0.0
+    b = o + 3 + 9 * i
+    x3, x2, x1, x0 = p[b], p[b + 1], p[b + 2], p[b + 3]
+    y3, y2, y1, y0, h = p[b + 4], p[b + 5], p[b + 6], p[b + 7], p[b + 8]
+    q = s - i * step
+    x = ((x3 * q + x2) * q + x1) * q + x0
+    y = ((y3 * q + y2) * q + y1) * q + y0
+    dx = (3.0 * x3 * q + 2.0 * x2) * q + x1
+    dy = (3.0 * y3 * q + 2.0 * y2) * q + y1
+    ddx = 6.0 * x3 * q + 2.0 * x2
+    ddy = 6.0 * y3 * q + 2.0 * y2
+    n2 = dx * dx + dy * dy
+    cross = dx * ddy - dy * ddx
+    k = cross / n2
+    dk = (dx * 6.0 * y3 - dy * 6.0 * x3) / n2 - 2.0 * cross * (dx * ddx + dy * ddy) / (n2 * n2)
+    phi = h + remainder(math.atan2(dy, dx) - h, _TWO_PI)
+    return x, y, dx, dy, ddx, ddy, phi, k, dk
 
 
 class SpeedProfile:
@@ -94,20 +112,32 @@ class SpeedProfile:
         self.v, self.t_ramp, self.length = v, t_ramp, length
         self.t_end = length / v + t_ramp if math.isfinite(length) else math.inf
 
-    def _ramp(self, t: float) -> tuple[float, float, float]:
-        v, tr = self.v, self.t_ramp
-        u = t / tr
-        return v * tr * u ** 3 * (1.0 - 0.5 * u), v * u * u * (3.0 - 2.0 * u), \
-            6.0 * v / tr * u * (1.0 - u)
+    @property
+    def packed(self) -> list[float]:
+        """[v, t_ramp, length, t_end]: what :func:`profile_at` reads."""
+        return [self.v, self.t_ramp, self.length, self.t_end]
 
     def at(self, t: float) -> tuple[float, float, float]:
         """(s, s_dot, s_ddot) at time t."""
-        v, tr = self.v, self.t_ramp
-        if t >= self.t_end:
-            return self.length, 0.0, 0.0
-        if t < tr:
-            return self._ramp(t) if t > 0.0 else (0.0, 0.0, 0.0)
-        if t > self.t_end - tr:
-            s, sd, sdd = self._ramp(self.t_end - t)
-            return self.length - s, sd, -sdd
-        return v * (t - 0.5 * tr), v, 0.0
+        return profile_at(self.packed, 0, t)
+
+
+@jitable
+def _ramp(v, tr, t):
+    u = t / tr
+    return v * tr * u ** 3.0 * (1.0 - 0.5 * u), v * u * u * (3.0 - 2.0 * u), \
+        6.0 * v / tr * u * (1.0 - u)
+
+
+@jitable
+def profile_at(p, o, t):
+    """:meth:`SpeedProfile.at` over ``p[o:]`` = the profile's ``packed`` form."""
+    v, tr, length, t_end = p[o], p[o + 1], p[o + 2], p[o + 3]
+    if t >= t_end:
+        return length, 0.0, 0.0
+    if t < tr:
+        return _ramp(v, tr, t) if t > 0.0 else (0.0, 0.0, 0.0)
+    if t > t_end - tr:
+        s, sd, sdd = _ramp(v, tr, t_end - t)
+        return length - s, sd, -sdd
+    return v * (t - 0.5 * tr), v, 0.0

@@ -3,11 +3,11 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
 from cosim.errors import ParameterError
 
 from .figure4b import WAYPOINTS as FIGURE4B
-from .path import ArcLengthSpline, SpeedProfile
+from .path import ArcLengthSpline, SpeedProfile, profile_at, spline_at
 from blocks.robot.params import ACCEL_UNITS, POSE, POSE_UNITS, VELOCITY_UNITS
 
 
@@ -83,33 +83,53 @@ class Trajectory(Block):
         return self._profile.t_end
 
     def initialize(self, ctx) -> None:
-        self._sign = 1.0 if self.direction == "ccw" else -1.0
+        self.use_path_kernel()
         self.output(0.0)
 
-    def output(self, t: float) -> None:
-        s, sd, sdd = self._profile.at(t)
-        if self._spline is not None:
-            x, y, dx, dy, ddx, ddy, phi, k, dk = self._spline.at(s)
+    def use_path_kernel(self) -> None:
+        """The kernel's p: circle?, sign, radius, start_angle, cx, cy, profile (4 numbers),
+        then the spline's packed form (a spline path) (also for subclasses' planned paths)."""
+        if self._spline is None:
+            circle = [1.0, 1.0 if self.direction == "ccw" else -1.0, float(self.radius),
+                      self.start_angle, *self.center]
+            path = []
         else:
-            x, y, dx, dy, ddx, ddy, phi, k, dk = self._circle(s)
-        pose, vel, acc = self.pose, self.velocity, self.accel
-        pose[0] = x
-        pose[1] = y
-        pose[2] = phi
-        vel[0] = dx * sd
-        vel[1] = dy * sd
-        vel[2] = k * sd
-        sd2 = sd * sd
-        acc[0] = ddx * sd2 + dx * sdd
-        acc[1] = ddy * sd2 + dy * sdd
-        acc[2] = dk * sd2 + k * sdd
+            circle, path = [0.0] * 6, self._spline.packed
+        self.use_kernel(circle + self._profile.packed + path)
 
-    def _circle(self, s: float):
-        """Circle point at arc length s: position, unit tangent, p'', heading, curvature."""
-        sg, rad = self._sign, self.radius
-        a = self.start_angle + sg * s / rad
-        c, sn = math.cos(a), math.sin(a)
-        k = sg / rad
-        return (self.center[0] + rad * c, self.center[1] + rad * sn,
-                -sg * sn, sg * c, -c / rad, -sn / rad,
-                a + sg * math.pi / 2, k, 0.0)
+    def output(self, t: float) -> None:  # replaced by the kernel in initialize
+        pass
+
+
+@jitable
+def circle_at(p, s):
+    """Circle point at arc length s: position, unit tangent, p'', heading, curvature."""
+    sg, rad = p[1], p[2]
+    a = p[3] + sg * s / rad
+    c, sn = math.cos(a), math.sin(a)
+    k = sg / rad
+    return (p[4] + rad * c, p[5] + rad * sn, -sg * sn, sg * c, -c / rad, -sn / rad,
+            a + sg * math.pi / 2, k, 0.0)
+
+
+def trajectory_output(t, p, x, z, u, y):
+    """Kernel: pose, velocity = p'(s) s_dot, accel = p''(s) s_dot^2 + p'(s) s_ddot."""
+    s, sd, sdd = profile_at(p, 6, t)
+    if p[0] == 1.0:
+        px, py, dx, dy, ddx, ddy, phi, k, dk = circle_at(p, s)
+    else:
+        px, py, dx, dy, ddx, ddy, phi, k, dk = spline_at(p, 10, s)
+    pose, vel, acc = y[0], y[1], y[2]
+    pose[0] = px
+    pose[1] = py
+    pose[2] = phi
+    vel[0] = dx * sd
+    vel[1] = dy * sd
+    vel[2] = k * sd
+    sd2 = sd * sd
+    acc[0] = ddx * sd2 + dx * sdd
+    acc[1] = ddy * sd2 + dy * sdd
+    acc[2] = dk * sd2 + k * sdd
+
+
+Trajectory.kernel = Kernel(output=trajectory_output)

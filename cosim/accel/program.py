@@ -36,6 +36,7 @@ class Program:
     cached: bool
     source: str
     sinks: list = field(default_factory=list)
+    key: str = ""
 
 
 def build_program(sim) -> Program:
@@ -67,8 +68,12 @@ def build_program(sim) -> Program:
         else:
             cols.extend(range(lay.n_out))
             sinks.append(_rowwise(rec, lay, start, len(cols)))
-    return Program(lay, mod.run, work, np.array(cols, dtype=np.int64),
-                   np.array(phg, dtype=np.int64), LS, loops, cached, text, sinks)
+    prog = Program(lay, mod.run, work, np.array(cols, dtype=np.int64),
+                   np.array(phg, dtype=np.int64), LS, loops, cached, text, sinks, key)
+    # zero steps: compiles now (or loads the cached machine code), so the time is measured
+    prog.function(0, 0, 0, sim.h, 1, lay.S, lay.P, lay.X, lay.Z, work,
+                  np.empty((1, 1 + len(cols))), prog.cap, prog.phg, LS)
+    return prog
 
 
 def _bulk(rec, a: int, b: int):

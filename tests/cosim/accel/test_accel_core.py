@@ -120,3 +120,27 @@ connections: [ref.y -> g.u]
     got = read_signals(tmp_path / "nan.failed.mcap" if (tmp_path / "nan.failed.mcap").exists()
                        else tmp_path / "nan.mcap", None)
     assert len(got["/g/y"].t_ns) == 30   # steps before t = 0.3 were recorded
+
+
+def test_paper_rac_matches_interpreted(tmp_path):
+    a, b = run_both(str(ROOT / "diagrams/paper/rac_constant.yaml"), tmp_path,
+                    ["simulation.stop_time=3.0"])
+    assert len(a["/plant/pose"].t_ns) == 301
+    assert_same(a, b)
+
+
+def _key(spec):
+    from cosim.accel import AcceleratedSimulation
+    from cosim.accel.program import build_program
+    sim = AcceleratedSimulation(cosim.check(spec), announce=False)
+    sim.initialize()
+    return build_program(sim).key
+
+
+def test_cache_reused_for_params_and_renewed_for_structure():
+    base = str(ROOT / "diagrams/demo.yaml")
+    k0 = _key(cosim.load(base))
+    assert _key(cosim.load(base, ["parameters.kp=55.0"])) == k0           # params: same
+    assert _key(cosim.load(base, ["simulation.solver=rk4"])) != k0        # structure: new
+    assert _key(cosim.load(base, ["pd.den=[0.01, 1.0, 2.0]",
+                                  "pd.num=[1.0, 2.0, 40.0]"])) != k0
