@@ -273,6 +273,11 @@ class Kernel:
     derivatives: Callable | None = None
 
 
+def kernel_slot(self, t: float) -> None:
+    """A method that :meth:`Block.use_kernel` replaces in initialize; a kernel block declares
+    the methods it has with it (``output = update = kernel_slot``)."""
+
+
 JITABLE: list[Callable] = []
 """Helpers that kernels call (see :func:`jitable`); the accelerated mode compiles them."""
 
@@ -390,7 +395,8 @@ class Block:
         if k.output is not None:
             f = k.output
             self.output = lambda t: f(t, p, x, z, u, y)
-        if k.update is not None:
+        if k.update is not None and ("update" in vars(self) or
+                                     type(self).update is not Block.update):
             g = k.update
             self.update = lambda t: g(t, p, x, z, u, y)
         if k.derivatives is not None:

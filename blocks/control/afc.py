@@ -4,7 +4,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from cosim.block import BASE, CONTINUOUS, Block, Param, Port
+from cosim.block import BASE, CONTINUOUS, Block, Kernel, Param, Port, jitable
 from cosim.errors import ParameterError
 
 from blocks.robot.model import RobotModel
@@ -120,6 +120,10 @@ class Afc(Block):
         self._inv_kt = 1.0 / self.kt
         # no output(0.0) here: the inputs (e.g. a fuzzy IN) are computed in the first step
 
+        if not self._use_input:  # the clip's warning is Python: an input IN stays interpreted
+            self.use_kernel([float(self._delayed), self._inv_kt, self._alpha, *self._in],
+                            self._est)
+
     def _inertia(self) -> tuple[float, float]:
         if not self._use_input:
             return self._in
@@ -135,18 +139,48 @@ class Afc(Block):
             dr, dl = self._est
         else:
             dr, dl = self._raw_estimate()
-        tc = self.torque_cmd
-        tr, tl = tc[0] + dr, tc[1] + dl
-        self.torque[0] = tr
-        self.torque[1] = tl
-        self.current_cmd[0] = tr * self._inv_kt
-        self.current_cmd[1] = tl * self._inv_kt
-        self.disturbance_est[0] = dr
-        self.disturbance_est[1] = dl
+        afc_torque(self._inv_kt, self.torque_cmd, dr, dl, self.torque, self.current_cmd,
+                   self.disturbance_est)
 
     def _latch(self, t: float) -> None:
         """update(t) of the delayed form: the estimate from the measurements at t."""
         dr, dl = self._raw_estimate()
-        est, a = self._est, self._alpha
-        est[0] += a * (dr - est[0])
-        est[1] += a * (dl - est[1])
+        afc_filter(self._est, self._alpha, dr, dl)
+
+
+@jitable
+def afc_torque(inv_kt, tc, dr, dl, torque, current, est):
+    """torque = cmd + tau_d*, current_cmd = torque / kt (eq 14)."""
+    tr, tl = tc[0] + dr, tc[1] + dl
+    torque[0] = tr
+    torque[1] = tl
+    current[0] = tr * inv_kt
+    current[1] = tl * inv_kt
+    est[0] = dr
+    est[1] = dl
+
+
+@jitable
+def afc_filter(est, a, dr, dl):
+    """The delayed form's estimate: est += a (raw - est)."""
+    est[0] += a * (dr - est[0])
+    est[1] += a * (dl - est[1])
+
+
+def afc_output(t, p, x, z, u, y):
+    """Kernel: p = [delayed, 1/kt, alpha, IN_r, IN_l]; z = the delayed form's estimate."""
+    if p[0] == 1.0:
+        dr, dl = z[0], z[1]
+    else:
+        tm, acc = u[1], u[2]
+        dr, dl = tm[0] - p[3] * acc[0], tm[1] - p[4] * acc[1]
+    afc_torque(p[1], u[0], dr, dl, y[0], y[1], y[2])
+
+
+def afc_update(t, p, x, z, u, y):
+    """Kernel: the delayed form latches the estimate from the measurements at t (eq 30)."""
+    tm, acc = u[1], u[2]
+    afc_filter(z, p[2], tm[0] - p[3] * acc[0], tm[1] - p[4] * acc[1])
+
+
+Afc.kernel = Kernel(output=afc_output, update=afc_update)

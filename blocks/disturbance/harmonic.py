@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, kernel_slot
 from blocks.robot.params import WHEELS
 
 
@@ -28,10 +28,16 @@ class HarmonicTorque(Block):
     sample_time = CONTINUOUS
 
     def initialize(self, ctx) -> None:
-        self._coef = (*self.amplitude, *self.frequency, *self.phase)
+        self.use_kernel((*self.amplitude, *self.frequency, *self.phase))
         self.output(0.0)
 
-    def output(self, t: float) -> None:
-        ar, al, wr, wl, pr, pl = self._coef
-        self.torque[0] = ar * math.sin(wr * t + pr)
-        self.torque[1] = al * math.sin(wl * t + pl)
+    output = kernel_slot   # the kernel's, from initialize
+
+
+def harmonic_output(t, p, x, z, u, y):
+    """Kernel: torque_i = a_i sin(w_i t + phi_i); p = [a_r, a_l, w_r, w_l, phi_r, phi_l]."""
+    y[0][0] = p[0] * math.sin(p[2] * t + p[4])
+    y[0][1] = p[1] * math.sin(p[3] * t + p[5])
+
+
+HarmonicTorque.kernel = Kernel(output=harmonic_output)

@@ -7,9 +7,10 @@ from dataclasses import replace
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Kernel, Param, Port
 from cosim.errors import BlockError, ParameterError
 
+from .kalman_kernel import kalman_output, kalman_state, kalman_update
 from blocks.robot.params import (
     BODY_VELOCITY, BODY_VELOCITY_UNITS, OFFSET, POSE, POSE0, POSE_UNITS, POSE_VARIANCE_UNITS)
 
@@ -128,6 +129,10 @@ class KalmanPose(Block):
         self._est = list(self.pose0)
         self._var = list(self.P0)
         self._rest = list(self._r)
+        self.use_kernel([self._T, self.d, float(self._adaptive), kf.alpha ** 2, self._b,
+                         float(self.adapt_q), float(self.wrap_innovation), self.max_variance,
+                         *self._rf, *self._qf],
+                        kalman_state(kf.x, kf.P, kf.Q, kf.R, self._w), interpreted=False)
         self.output(0.0)
 
     def update(self, t: float) -> None:
@@ -202,3 +207,6 @@ class KalmanPose(Block):
             f"Kalman filter diverged after {self.steps} updates: variance "
             f"{max(var):.3g} > max_variance {self.max_variance:g} (check R, Q, xi, P0 "
             "and that z measures the pose)", port="variance")
+
+
+KalmanPose.kernel = Kernel(output=kalman_output, update=kalman_update)

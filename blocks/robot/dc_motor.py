@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from cosim.block import CONTINUOUS, Block, Kernel, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, kernel_slot
 from cosim.errors import ParameterError
 
 from .presets import MOTOR
@@ -90,8 +90,7 @@ class DcMotor(Block):
                          self.R, self.ke, 0.0 if current else 1.0 / self.L])
         self.output(0.0)
 
-    def output(self, t: float) -> None:  # replaced by the kernel in initialize
-        pass
+    output = kernel_slot   # the kernel's, from initialize
 
 
 def motor_output(t, p, x, z, u, y):

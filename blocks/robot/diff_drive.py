@@ -4,7 +4,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable, kernel_slot
 
 from .model import RobotModel
 from .params import (
@@ -77,8 +77,7 @@ class DiffDrive(Block):
         self.use_kernel([md.r, md.b, md.d, md.inv11, md.inv12, md.kc, float(self.accel_output)])
         self.output(0.0)
 
-    def output(self, t: float) -> None:  # replaced by the kernel in initialize
-        pass
+    output = kernel_slot   # the kernel's, from initialize
 
 
 @jitable

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from cosim.block import CONTINUOUS, Block, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Port, kernel_slot
 
 from .params import BODY_VELOCITY, BODY_VELOCITY_UNITS, OFFSET, POSE, POSE_UNITS, VELOCITY_UNITS
 
@@ -28,12 +28,22 @@ class WorldVelocity(Block):
     params = (replace(OFFSET, low=0.0),)
     sample_time = CONTINUOUS
 
-    def output(self, t: float) -> None:
-        v, w = self.body_velocity
-        phi = self.pose[2]
-        c, s = math.cos(phi), math.sin(phi)
-        dw = self.d * w
-        out = self.velocity
-        out[0] = v * c - dw * s
-        out[1] = v * s + dw * c
-        out[2] = w
+    def initialize(self, ctx) -> None:
+        self.use_kernel([self.d])
+
+    output = kernel_slot   # the kernel's, from initialize
+
+
+def world_velocity_output(t, p, x, z, u, y):
+    """Kernel of eq 6: [x_dot, y_dot, phi_dot] from [V, phi_dot] and phi; p = [d]."""
+    v, w = u[0][0], u[0][1]
+    phi = u[1][2]
+    c, s = math.cos(phi), math.sin(phi)
+    dw = p[0] * w
+    out = y[0]
+    out[0] = v * c - dw * s
+    out[1] = v * s + dw * c
+    out[2] = w
+
+
+WorldVelocity.kernel = Kernel(output=world_velocity_output)

@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Kernel, Param, Port, kernel_slot
 
-from .noise import Noise, noise_params
+from .laser_range_finder import count_sample
+from .noise import noise_at, noise_params, noise_table, table_samples
 from blocks.robot.params import POSE, POSE_UNITS
 
 
@@ -30,16 +31,21 @@ class CameraPose(Block):
     sample_time = BASE
 
     def initialize(self, ctx) -> None:
-        self._noise = Noise(ctx.rng, self.noise_std, self.bias)
+        self.use_kernel([float(self.wrap_heading)] + noise_table(
+            ctx.rng, self.noise_std, self.bias, table_samples(ctx)), [0.0])  # z: samples
 
-    def output(self, t: float) -> None:
-        n, p = self._noise.values, self.pose
-        self.pose_measured[0] = p[0] + n[0]
-        self.pose_measured[1] = p[1] + n[1]
-        phi = p[2] + n[2]
-        if self.wrap_heading and not -math.pi < phi <= math.pi:
-            phi = math.pi - (math.pi - phi) % (2.0 * math.pi)
-        self.pose_measured[2] = phi
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def update(self, t: float) -> None:
-        self._noise.draw()
+
+def camera_output(t, p, x, z, u, y):
+    """Kernel: pose + bias + noise, phi wrapped to (-pi, pi] if p[0]; p[1:] the noise table."""
+    k, q, out = z[0], u[0], y[0]
+    out[0] = q[0] + noise_at(p, 1, k, 0)
+    out[1] = q[1] + noise_at(p, 1, k, 1)
+    phi = q[2] + noise_at(p, 1, k, 2)
+    if p[0] == 1.0 and not -math.pi < phi <= math.pi:
+        phi = math.pi - (math.pi - phi) % (2.0 * math.pi)
+    out[2] = phi
+
+
+CameraPose.kernel = Kernel(output=camera_output, update=count_sample)

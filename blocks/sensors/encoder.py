@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Kernel, Param, Port, jitable, kernel_slot
 
-from .noise import Noise, noise_params
+from .noise import noise_at, noise_params, noise_table, table_samples
 from blocks.robot.params import WHEELS
 
 _EDGE_TOL = 1e-9
@@ -51,59 +51,67 @@ class Encoder(Block):
     sample_time = BASE
 
     def initialize(self, ctx) -> None:
-        self._T = ctx.period
+        T = ctx.period
         ppr = self.pulses_per_rev
-        self._per_pulse = 2.0 * math.pi / ppr if ppr else 0.0
-        self._pulses_per_rad = ppr / (2.0 * math.pi)
-        self._noise = Noise(ctx.rng, self.noise_std, self.bias)
-        self._prev = [0.0, 0.0]
-        self._prev2 = [0.0, 0.0]
-        self._hits = 0
-        self._span = n = max(1, round(self.accel_window / self._T))
-        self._hist = [[0.0, 0.0] for _ in range(2 * n)]   # angles at k-1 .. k-2N, ring
-        self._head = 0                                     # index of k-1
+        n = max(1, round(self.accel_window / T))
         self.angle[:] = self.speed[:] = self.accel[:] = [0.0, 0.0]
+        # p: T, rad per pulse (0: none), pulses per rad, span N, then the noise table;
+        # z: samples taken, ring head, angle at k-1 (2), at k-2 (2), ring of 2N angles (2 each)
+        self.use_kernel([T, 2.0 * math.pi / ppr if ppr else 0.0, ppr / (2.0 * math.pi),
+                         float(n)] + noise_table(ctx.rng, self.noise_std, self.bias,
+                                                 table_samples(ctx)),
+                        [0.0] * (6 + 4 * n))
 
-    def _measure(self) -> tuple[float, float]:
-        n = self._noise.values
-        a_r = self.wheel_angle[0] + n[0]
-        a_l = self.wheel_angle[1] + n[1]
-        if self._per_pulse:
-            k, q = self._pulses_per_rad, self._per_pulse
-            a_r = math.floor(a_r * k + _EDGE_TOL) * q
-            a_l = math.floor(a_l * k + _EDGE_TOL) * q
-        return a_r, a_l
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def output(self, t: float) -> None:
-        a_r, a_l = self._measure()
-        self.angle[0] = a_r
-        self.angle[1] = a_l
-        if self._hits == 0:
-            return
-        p, T = self._prev, self._T
-        self.speed[0] = (a_r - p[0]) / T
-        self.speed[1] = (a_l - p[1]) / T
-        if self._span > 1:
-            n = self._span
-            if self._hits >= 2 * n:
-                h, i = self._hist, self._head
-                pn, p2n = h[(i + n - 1) % (2 * n)], h[(i + 2 * n - 1) % (2 * n)]
-                T2 = (n * T) ** 2
-                self.accel[0] = (a_r - 2.0 * pn[0] + p2n[0]) / T2
-                self.accel[1] = (a_l - 2.0 * pn[1] + p2n[1]) / T2
-        elif self._hits > 1:
-            p2, T2 = self._prev2, T * T
-            self.accel[0] = (a_r - 2.0 * p[0] + p2[0]) / T2
-            self.accel[1] = (a_l - 2.0 * p[1] + p2[1]) / T2
 
-    def update(self, t: float) -> None:
-        a_r, a_l = self._measure()
-        self._prev, self._prev2 = self._prev2, self._prev
-        self._prev[0] = a_r
-        self._prev[1] = a_l
-        if self._span > 1:
-            self._head = i = (self._head - 1) % (2 * self._span)
-            self._hist[i][0] = a_r
-            self._hist[i][1] = a_l
-        self._hits += 1
-        self._noise.draw()
+@jitable
+def measure(p, z, angle, i):
+    """Wheel angle i + bias + noise of this sample, quantised to whole pulses."""
+    a = angle[i] + noise_at(p, 4, z[0], i)
+    if p[1] != 0.0:
+        a = math.floor(a * p[2] + _EDGE_TOL) * p[1]
+    return a
+
+
+def encoder_output(t, p, x, z, u, y):
+    """Kernel: angle; speed (eq 29, last sample); accel (eq 30, span N)."""
+    a_r, a_l = measure(p, z, u[0], 0), measure(p, z, u[0], 1)
+    angle, speed, accel = y[0], y[1], y[2]
+    angle[0] = a_r
+    angle[1] = a_l
+    hits = z[0]
+    if hits == 0.0:
+        return
+    T = p[0]
+    speed[0] = (a_r - z[2]) / T
+    speed[1] = (a_l - z[3]) / T
+    n = int(p[3])
+    if n > 1:
+        if hits >= 2 * n:
+            head = int(z[1])
+            i_n, i_2n = (head + n - 1) % (2 * n), (head + 2 * n - 1) % (2 * n)
+            T2 = (n * T) ** 2
+            accel[0] = (a_r - 2.0 * z[6 + 2 * i_n] + z[6 + 2 * i_2n]) / T2
+            accel[1] = (a_l - 2.0 * z[7 + 2 * i_n] + z[7 + 2 * i_2n]) / T2
+    elif hits > 1.0:
+        T2 = T * T
+        accel[0] = (a_r - 2.0 * z[2] + z[4]) / T2
+        accel[1] = (a_l - 2.0 * z[3] + z[5]) / T2
+
+
+def encoder_update(t, p, x, z, u, y):
+    """Kernel: latch this sample's angles (and into the ring), count the sample."""
+    a_r, a_l = measure(p, z, u[0], 0), measure(p, z, u[0], 1)
+    z[4], z[5] = z[2], z[3]
+    z[2], z[3] = a_r, a_l
+    n = int(p[3])
+    if n > 1:
+        head = (int(z[1]) - 1) % (2 * n)
+        z[1] = head
+        z[6 + 2 * head] = a_r
+        z[7 + 2 * head] = a_l
+    z[0] += 1.0
+
+
+Encoder.kernel = Kernel(output=encoder_output, update=encoder_update)

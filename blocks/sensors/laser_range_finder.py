@@ -1,9 +1,9 @@
 """Laser range finder: a noisy measurement of the x coordinate of the pose."""
 from __future__ import annotations
 
-from cosim.block import BASE, Block, Port
+from cosim.block import BASE, Block, Kernel, Port, kernel_slot
 
-from .noise import Noise, noise_params
+from .noise import noise_at, noise_params, noise_table, table_samples
 from blocks.robot.params import POSE, POSE_UNITS
 
 
@@ -23,10 +23,20 @@ class LaserRangeFinder(Block):
     sample_time = BASE
 
     def initialize(self, ctx) -> None:
-        self._noise = Noise(ctx.rng, self.noise_std, self.bias)
+        self.use_kernel(noise_table(ctx.rng, self.noise_std, self.bias, table_samples(ctx)),
+                        [0.0])   # z: samples taken
 
-    def output(self, t: float) -> None:
-        self.x_measured[0] = self.pose[0] + self._noise.values[0]
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def update(self, t: float) -> None:
-        self._noise.draw()
+
+def lrf_output(t, p, x, z, u, y):
+    """Kernel: x_measured = x + bias + noise of this sample; p = the noise table."""
+    y[0][0] = u[0][0] + noise_at(p, 0, z[0], 0)
+
+
+def count_sample(t, p, x, z, u, y):
+    """Kernel update of a sensor whose only state is the sample count (its noise row)."""
+    z[0] += 1.0
+
+
+LaserRangeFinder.kernel = Kernel(output=lrf_output, update=count_sample)

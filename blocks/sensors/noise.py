@@ -6,7 +6,9 @@ depends on the diagram seed and the block name alone (ctx.rng), so runs are repr
 """
 from __future__ import annotations
 
-from cosim.block import Param
+import math
+
+from cosim.block import Param, jitable
 
 _CHUNK = 256
 """Noise rows drawn from the generator at a time."""
@@ -55,3 +57,29 @@ class Noise:
         self._next += 1
         self.values[:] = [b + s * v for b, s, v in zip(self._bias, self._std, z)]
 
+
+def noise_table(rng, std, bias, samples: int) -> list[float]:
+    """The kernel form of :class:`Noise` for a run of ``samples`` samples, drawn at once
+    (the same stream as :class:`Noise` draws in chunks): [n, rows, then row k = bias +
+    std * v_k, the values at sample k (after k updates)]. Without noise one row, the bias."""
+    std, bias = [float(v) for v in std], [float(v) for v in bias]
+    n = len(bias)
+    if not any(v > 0.0 for v in std):
+        return [float(n), 1.0, *bias]
+    draws = rng.standard_normal((max(1, int(samples)), n)).tolist()
+    return [float(n), float(len(draws)),
+            *[b + s * v for row in draws for b, s, v in zip(bias, std, row)]]
+
+
+def table_samples(ctx) -> int:
+    """Samples a sensor of period ``ctx.period`` takes in the run (with margin)."""
+    return int(math.floor(ctx.stop_time / ctx.period + 1e-9)) + 3
+
+
+@jitable
+def noise_at(p, o, k, i):
+    """Element i of the noise after k draws, from the table at ``p[o:]``."""
+    n, rows = int(p[o]), int(p[o + 1])
+    if k >= rows:
+        k = rows - 1
+    return p[o + 2 + int(k) * n + i]

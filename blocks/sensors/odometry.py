@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import BASE, Block, Port
+from cosim.block import BASE, Block, Kernel, Port, jitable, kernel_slot
 from cosim.errors import ParameterError
 
 from blocks.robot.params import (
@@ -47,29 +47,42 @@ class Odometry(Block):
                 raise ParameterError(f"must be > 0, got {getattr(self, name):g}", name)
 
     def initialize(self, ctx) -> None:
-        self._T = ctx.period
-        self._half_r = self.r / 2.0
-        self._r_2b = self.r / (2.0 * self.b)
-        self._pose = list(self.pose0)
-        self.pose[:] = self._pose
+        self.pose[:] = self.pose0
         self.body_velocity[:] = [0.0, 0.0]
+        self.use_kernel([ctx.period, self.r / 2.0, self.r / (2.0 * self.b), self.d],
+                        self.pose0)   # z: the pose committed so far
 
-    def _advance(self) -> tuple[float, float, float, float, float]:
-        w_r, w_l = self.wheel_speed
-        v = self._half_r * (w_r + w_l)
-        phi_dot = self._r_2b * (w_r - w_l)
-        x, y, phi = self._pose
-        c, s, T, d = math.cos(phi), math.sin(phi), self._T, self.d
-        return (x + T * (v * c - d * phi_dot * s), y + T * (v * s + d * phi_dot * c),
-                phi + T * phi_dot, v, phi_dot)
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def output(self, t: float) -> None:
-        x, y, phi, v, phi_dot = self._advance()
-        self.pose[0] = x
-        self.pose[1] = y
-        self.pose[2] = phi
-        self.body_velocity[0] = v
-        self.body_velocity[1] = phi_dot
 
-    def update(self, t: float) -> None:
-        self._pose[:] = self._advance()[:3]
+@jitable
+def advance(p, z, w_r, w_l):
+    """eq 3-4 and 7: the pose after one period, V and phi_dot; p = [T, r/2, r/(2b), d]."""
+    v = p[1] * (w_r + w_l)
+    phi_dot = p[2] * (w_r - w_l)
+    x, y, phi = z[0], z[1], z[2]
+    c, s, T, d = math.cos(phi), math.sin(phi), p[0], p[3]
+    return (x + T * (v * c - d * phi_dot * s), y + T * (v * s + d * phi_dot * c),
+            phi + T * phi_dot, v, phi_dot)
+
+
+def odometry_output(t, p, x, z, u, y):
+    """Kernel: pose(t) and the body velocity from the speeds at t."""
+    px, py, phi, v, phi_dot = advance(p, z, u[0][0], u[0][1])
+    pose, body = y[0], y[1]
+    pose[0] = px
+    pose[1] = py
+    pose[2] = phi
+    body[0] = v
+    body[1] = phi_dot
+
+
+def odometry_update(t, p, x, z, u, y):
+    """Kernel: commit pose(t)."""
+    px, py, phi, v, phi_dot = advance(p, z, u[0][0], u[0][1])
+    z[0] = px
+    z[1] = py
+    z[2] = phi
+
+
+Odometry.kernel = Kernel(output=odometry_output, update=odometry_update)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Kernel, Param, Port, kernel_slot
 from cosim.errors import ParameterError
 from blocks.robot.params import POSE, POSE_UNITS
 
@@ -45,11 +45,22 @@ class PoseMeasurement(Block):
             raise ParameterError("at least one weight must be > 0", "heading_weights")
         self._cam_share = w_cam / (w_odo + w_cam)
 
-    def output(self, t: float) -> None:
-        phi_odo = self.odometry_pose[2]
-        self.z[0] = self.lrf_x[0]
-        self.z[1] = self.odometry_pose[1]
-        if self._cam_share:
-            diff = math.pi - (math.pi - self.camera_pose[2] + phi_odo) % _TWO_PI
-            phi_odo += self._cam_share * diff
-        self.z[2] = phi_odo
+    def initialize(self, ctx) -> None:
+        self.use_kernel([self._cam_share])
+
+    output = kernel_slot   # the kernel's, from initialize
+
+
+def pose_measurement_output(t, p, x, z, u, y):
+    """Kernel of eq 33-34: z = [lrf x, odometry y, fused heading]; p = [camera share]."""
+    phi_odo = u[1][2]
+    out = y[0]
+    out[0] = u[0][0]
+    out[1] = u[1][1]
+    if p[0] != 0.0:
+        diff = math.pi - (math.pi - u[2][2] + phi_odo) % _TWO_PI
+        phi_odo += p[0] * diff
+    out[2] = phi_odo
+
+
+PoseMeasurement.kernel = Kernel(output=pose_measurement_output)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable, kernel_slot
 from cosim.errors import ParameterError
 
 from .figure4b import WAYPOINTS as FIGURE4B
@@ -97,8 +97,7 @@ class Trajectory(Block):
             circle, path = [0.0] * 6, self._spline.packed
         self.use_kernel(circle + self._profile.packed + path)
 
-    def output(self, t: float) -> None:  # replaced by the kernel in initialize
-        pass
+    output = kernel_slot   # the kernel's, from initialize
 
 
 @jitable

@@ -13,7 +13,7 @@ T = 0.01
 
 def encoder(seed=0, **params):
     return harness(Encoder, params, inputs={"wheel_angle": [0.0, 0.0]}, step=T, period=T,
-                   seed=seed)
+                   seed=seed, stop_time=30000 * T)   # the noise table covers the samples
 
 
 def run(b, angles):

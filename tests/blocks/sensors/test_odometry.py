@@ -50,12 +50,12 @@ def test_encoder_to_odometry_tracks_a_circular_arc():
     enc = harness(Encoder, {"pulses_per_rev": 2000}, inputs={"wheel_angle": [0.0, 0.0]},
                   step=T, period=T)
     odo = odometry(pose0=[D, 0.0, 0.0])
-    odo.wheel_speed = enc.speed                        # connected like the engine does
     n = 3000
     for k in range(n):
         t = k * T
         enc.wheel_angle[:] = [w_r * t, w_l * t]
         enc.output(t)
+        odo.wheel_speed[:] = enc.speed                 # the wire (ports are never rebound)
         odo.output(t)
         enc.update(t)
         odo.update(t)

@@ -16,7 +16,7 @@ T = 0.01
 
 
 def make(cls, seed=0, **params):
-    return harness(cls, params, step=T, period=T, seed=seed)
+    return harness(cls, params, step=T, period=T, seed=seed, stop_time=30000 * T)  # noise table
 
 
 def samples(b, out, n, feed=None):
@@ -105,16 +105,18 @@ def test_chain_lrf_camera_fusion_kalman_reduces_x_and_heading_errors():
     fuse = make(PoseMeasurement, heading_weights=[0.0, 1.0])
     kf = make(KalmanPose, d=0.0)
     V = 0.4
-    fuse.lrf_x, fuse.camera_pose = lrf.x_measured, cam.pose_measured
-    kf.z = fuse.z
     err_meas, err_kf = [], []
     for k in range(2000):
         t = k * T
         truth = [V * t, 0.0, 0.0]
         lrf.pose[:] = cam.pose[:] = fuse.odometry_pose[:] = truth
         kf.u[:] = [V if k else 0.0, 0.0]
-        for blk in (lrf, cam, fuse, kf):
-            blk.output(t)
+        lrf.output(t)
+        cam.output(t)
+        fuse.lrf_x[:], fuse.camera_pose[:] = lrf.x_measured, cam.pose_measured   # the wires
+        fuse.output(t)
+        kf.z[:] = fuse.z
+        kf.output(t)
         if k > 100:
             err_meas.append([fuse.z[0] - truth[0], fuse.z[2]])
             err_kf.append([kf.pose[0] - (truth[0] - V * T), kf.pose[2]])  # one sample late
