@@ -26,3 +26,19 @@ def test_writing_blocks_example_runs_and_swings():
     with pytest.raises(ParameterError):
         harness(ns["Pendulum"], {"l": 0.0})
     assert math.isclose(2 * math.pi * math.sqrt(0.5 / 9.81), 1.4185, rel_tol=1e-3)
+
+
+def test_writing_blocks_kernel_example_matches_the_plain_block():
+    blocks = _python_blocks(DOC.read_text())
+    first, kernel = blocks[0], next(b for b in blocks if "class KernelPendulum" in b)
+    ns: dict = {}
+    exec(first, ns)
+    exec(kernel, ns)
+    from cosim.testing import harness, integrate
+    a = harness(ns["Pendulum"], {"theta0": 0.3}, inputs={"u": [0.2]})
+    b = harness(ns["KernelPendulum"], {"theta0": 0.3}, inputs={"u": [0.2]})
+    for blk in (a, b):
+        integrate(blk, 0.0, 1.0, 1e-3)
+        blk.output(1.0)
+    assert b.theta[0] == pytest.approx(a.theta[0], rel=1e-12) and b.theta[0] != 0.3
+    assert b.kernel_data() == ([1.0 / 0.25, 0.1, 9.81 * 0.5], [])

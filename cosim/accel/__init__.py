@@ -2,6 +2,6 @@
 
 See docs/accelerated.md. Entry point: :class:`~.simulation.AcceleratedSimulation`.
 """
-from .simulation import MODES, AcceleratedSimulation, NoKernel
+from .simulation import MODES, AcceleratedSimulation, NoKernel, precompile
 
-__all__ = ["MODES", "AcceleratedSimulation", "NoKernel"]
+__all__ = ["MODES", "AcceleratedSimulation", "NoKernel", "precompile"]

@@ -9,8 +9,10 @@ continuous blocks re-evaluated at every stage, summed in the interpreter's order
 returns ``(status, k, rows)``: status 0 (done), 1 (an output is not finite at step k) or
 2 + i (algebraic loop i did not converge at step k; its residual is in ``LS[i, 0]``).
 
-Parameters and states are arguments, never constants of the source: the source depends
-only on the diagram's structure, so one compiled module serves every parameter set.
+Parameters and states are arguments, never constants of the source (``PO`` / ``ZO`` hold
+each block's parameter and discrete-state offsets, so a parameter that sizes a table, such
+as a noise table's run length, is no structure either): the source depends only on the
+diagram's structure, so one compiled module serves every parameter set.
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ from dataclasses import dataclass
 from ..graph import tear_ports
 from ..solvers import tableau
 from .layout import Layout
+from .loopsolve import specialised
 
 
 @dataclass
@@ -114,18 +117,21 @@ def _port_index(model, block: str, port: str) -> int:
 def emit_items(src, model, plan, lay, items, indent, tv, loop_fns) -> None:
     for it in items:
         if isinstance(it, LoopItem):
-            src.emit(indent, f"if not {loop_fns[it.index]}({tv}, S, P, X, Z, LS):")
+            src.emit(indent, f"if not {loop_fns[it.index]}({it.index}, TEAR{it.index}, {tv}, "
+                             f"S, P, X, Z, LS, PO, ZO):")
             src.emit(indent + 1, f"return {2 + it.index}, k, rows")
         else:
             emit_block(src, model, plan, lay, it, indent, tv)
 
 
-def emit_views(src: Source, lay: Layout, indent: int) -> None:
+def emit_views(src: Source, lay: Layout, indent: int, names=None) -> None:
     for b in lay.blocks.values():
+        if names is not None and b.name not in names:
+            continue
         i = b.index
-        src.emit(indent, f"p{i} = P[{b.p[0]}:{b.p[0] + b.p[1]}]")
+        src.emit(indent, f"p{i} = P[PO[{2 * i}]:PO[{2 * i + 1}]]")   # runtime: parameters
         src.emit(indent, f"x{i} = X[{b.x[0]}:{b.x[0] + b.x[1]}]")
-        src.emit(indent, f"z{i} = Z[{b.z[0]}:{b.z[0] + b.z[1]}]")
+        src.emit(indent, f"z{i} = Z[ZO[{2 * i}]:ZO[{2 * i + 1}]]")
         for tag, slots in (("u", b.ins), ("y", b.outs)):
             items = "".join(f"S[{o}:{o + n}], " for o, n in slots)
             src.emit(indent, f"{tag}{i} = ({items})")
@@ -143,23 +149,21 @@ def generate(model, plan, sch, lay: Layout, method: str):
         fn = f"sweep{lp.index}"
         loop_fns[lp.index] = f"solve{lp.index}"
         body.emit(0, "@njit(cache=True)")
-        body.emit(0, f"def {fn}(t, S, P, X, Z):")
-        emit_views(body, lay, 1)
+        body.emit(0, f"def {fn}(t, S, P, X, Z, PO, ZO):")
+        emit_views(body, lay, 1, set(lp.sweep))
         for name in lp.sweep:
             emit_block(body, model, plan, lay, name, 1, "t")
         body.emit(0, "")
-        tear = ", ".join(f"({o}, {n})" for o, n in lp.tear)
-        body.emit(0, f"TEAR{lp.index} = np.array([{tear}], dtype=np.int64).reshape(-1, 2)")
-        body.emit(0, "@njit(cache=True)")
-        body.emit(0, f"def solve{lp.index}(t, S, P, X, Z, LS):")
-        body.emit(1, f"return solve_loop({fn}, {lp.index}, TEAR{lp.index}, t, S, P, X, Z, LS)")
-        body.emit(0, "")
+        body.lines.append(specialised(lp.index))
     tab = tableau(method)
     states = bool(sch.states)
     nx = len(lay.X)
     body.emit(0, "@njit(cache=True)")
-    body.emit(0, "def run(k0, k1, last, h, every, S, P, X, Z, W, REC, CAP, PHG, LS):")
+    body.emit(0, "def run(k0, k1, last, h, every, S, P, X, Z, W, REC, CAP, PHG, LS, PO, ZO):")
     emit_views(body, lay, 1)
+    for lp in loops:
+        tear = ", ".join(f"{o}, {n}" for o, n in lp.tear)
+        body.emit(1, f"TEAR{lp.index} = np.array([{tear}], dtype=np.int64).reshape(-1, 2)")
     H = plan.hyperperiod
     body.emit(1, f"X0 = W[0:{nx}]")
     for s in range(tab.stages):
@@ -204,7 +208,8 @@ def generate(model, plan, sch, lay: Layout, method: str):
         _stepper(body, model, lay, sch, tab, minor, loop_fns, plan)
     body.emit(1, "return 0, k1, rows")
     head = ["import math", "import numpy as np", "from numba import njit",
-            "from cosim.accel.loopsolve import solve_loop", ""]
+            "from cosim.accel.loopsolve import (HEAD, MEMORY, flatten_tear, keep_inverse, "
+            "largest, least_squares, residual, write_tear)", ""]
     imports = [f"{name} = KERNELS[{i}]" for i, name in enumerate(src.kernels.values())]
     text = "\n".join(head + imports + [""] + body.lines) + "\n"
     return text, list(src.kernels), loops, phg

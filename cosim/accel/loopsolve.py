@@ -5,8 +5,15 @@ with memory 5 as the fallback), over the tear slices of ``S``.
 ``LS[i]`` holds loop i's settings and state: 0 residual (out), 1 Jacobian held, 2 sweeps,
 3 solves, 4 Jacobians, 5 tolerance, 6 max iterations, 7 method (1 newton, 0 anderson),
 8.. the inverse (I - dG/dz)^-1, row by row.
+
+The solver functions take the loop's sweep as their first argument; a compiled diagram
+gets its own copy per loop (:func:`specialised`) with the sweep called directly, because
+numba can neither cache nor inline a function passed as a value.
 """
 from __future__ import annotations
+
+import inspect
+import re
 
 import numpy as np
 from numba import njit
@@ -16,7 +23,7 @@ MEMORY = 5
 
 
 @njit(cache=True)
-def _flatten(S, TEAR):
+def flatten_tear(S, TEAR):
     n = 0
     for r in range(TEAR.shape[0]):
         n += TEAR[r, 1]
@@ -30,7 +37,7 @@ def _flatten(S, TEAR):
 
 
 @njit(cache=True)
-def _write(S, TEAR, v):
+def write_tear(S, TEAR, v):
     i = 0
     for r in range(TEAR.shape[0]):
         for e in range(TEAR[r, 1]):
@@ -39,7 +46,7 @@ def _write(S, TEAR, v):
 
 
 @njit(cache=True)
-def _residual(z, g, tol):
+def residual(z, g, tol):
     err, scale = 0.0, 1.0
     for i in range(z.shape[0]):
         a, b = z[i], g[i]
@@ -58,33 +65,33 @@ def _residual(z, g, tol):
 
 
 @njit(cache=True)
-def solve_loop(sweep, i, TEAR, t, S, P, X, Z, LS):
+def solve_loop(sweep, i, TEAR, t, S, P, X, Z, LS, PO, ZO):
     """One solve at t; False when it did not converge (residual in LS[i, 0])."""
-    z = _flatten(S, TEAR)
-    sweep(t, S, P, X, Z)
+    z = flatten_tear(S, TEAR)
+    sweep(t, S, P, X, Z, PO, ZO)
     LS[i, 2] += 1
-    g = _flatten(S, TEAR)
+    g = flatten_tear(S, TEAR)
     LS[i, 3] += 1
     tol = LS[i, 5]
-    if _residual(z, g, tol) <= 0.0:
+    if residual(z, g, tol) <= 0.0:
         return True
     if LS[i, 7] == 1.0:
-        r = _newton(sweep, i, TEAR, t, S, P, X, Z, LS, z, g)
+        r = _newton(sweep, i, TEAR, t, S, P, X, Z, LS, PO, ZO, z, g)
         if r == 1:
             return True
         if r == 2:
             return False
-    return _anderson(sweep, i, TEAR, t, S, P, X, Z, LS, z, g)
+    return _anderson(sweep, i, TEAR, t, S, P, X, Z, LS, PO, ZO, z, g)
 
 
 @njit(cache=True)
-def _newton(sweep, i, TEAR, t, S, P, X, Z, LS, z, g):
+def _newton(sweep, i, TEAR, t, S, P, X, Z, LS, PO, ZO, z, g):
     """1 converged, 0 fall back to Anderson, 2 failed."""
     n = z.shape[0]
     tol, max_iter = LS[i, 5], int(LS[i, 6])
     prev = -1.0
     for _ in range(max_iter):
-        if LS[i, 1] == 0.0 and not _jacobian(sweep, i, TEAR, t, S, P, X, Z, LS, z):
+        if LS[i, 1] == 0.0 and not _jacobian(sweep, i, TEAR, t, S, P, X, Z, LS, PO, ZO, z):
             return 0
         r = g - z
         znew = np.empty(n)
@@ -94,11 +101,11 @@ def _newton(sweep, i, TEAR, t, S, P, X, Z, LS, z, g):
                 acc = acc + LS[i, HEAD + a * n + b] * r[b]
             znew[a] = z[a] + acc
         z = znew
-        _write(S, TEAR, z)
-        sweep(t, S, P, X, Z)
+        write_tear(S, TEAR, z)
+        sweep(t, S, P, X, Z, PO, ZO)
         LS[i, 2] += 1
-        g = _flatten(S, TEAR)
-        if _residual(z, g, tol) <= 0.0:
+        g = flatten_tear(S, TEAR)
+        if residual(z, g, tol) <= 0.0:
             return 1
         size = 0.0
         for a in range(n):
@@ -110,34 +117,41 @@ def _newton(sweep, i, TEAR, t, S, P, X, Z, LS, z, g):
         if prev >= 0.0 and size > 0.1 * prev:
             LS[i, 1] = 0.0
         prev = size
-    LS[i, 0] = _size(z, g)
+    LS[i, 0] = largest(z, g)
     return 2
 
 
 @njit(cache=True)
-def _jacobian(sweep, i, TEAR, t, S, P, X, Z, LS, z):
+def _jacobian(sweep, i, TEAR, t, S, P, X, Z, LS, PO, ZO, z):
     n = z.shape[0]
     J = np.empty((n, n))
     for j in range(n):
         eps = 1e-4 * max(1.0, abs(z[j]))
         zp = z.copy()
         zp[j] += eps
-        _write(S, TEAR, zp)
-        sweep(t, S, P, X, Z)
+        write_tear(S, TEAR, zp)
+        sweep(t, S, P, X, Z, PO, ZO)
         LS[i, 2] += 1
-        c0 = _flatten(S, TEAR)
+        c0 = flatten_tear(S, TEAR)
         zm = z.copy()
         zm[j] += -eps
-        _write(S, TEAR, zm)
-        sweep(t, S, P, X, Z)
+        write_tear(S, TEAR, zm)
+        sweep(t, S, P, X, Z, PO, ZO)
         LS[i, 2] += 1
-        c1 = _flatten(S, TEAR)
+        c1 = flatten_tear(S, TEAR)
         for a in range(n):
             J[a, j] = (c0[a] - c1[a]) / (2.0 * eps)
-    _write(S, TEAR, z)
-    sweep(t, S, P, X, Z)
+    write_tear(S, TEAR, z)
+    sweep(t, S, P, X, Z, PO, ZO)
     LS[i, 2] += 1
     LS[i, 4] += 1
+    return keep_inverse(J, i, LS)
+
+
+@njit(cache=True)
+def keep_inverse(J, i, LS):
+    """(I - J)^-1 into LS[i] (False, nothing kept, if singular or not finite)."""
+    n = J.shape[0]
     A = np.eye(n) - J
     if not np.all(np.isfinite(A)) or np.linalg.cond(A) > 1e12:
         LS[i, 1] = 0.0
@@ -151,7 +165,13 @@ def _jacobian(sweep, i, TEAR, t, S, P, X, Z, LS, z):
 
 
 @njit(cache=True)
-def _size(z, g):
+def least_squares(A, b):
+    """x minimising |A x - b| (numpy's lstsq)."""
+    return np.linalg.lstsq(A, b)[0]
+
+
+@njit(cache=True)
+def largest(z, g):
     m = 0.0
     for a in range(z.shape[0]):
         d = abs(g[a] - z[a])
@@ -161,7 +181,7 @@ def _size(z, g):
 
 
 @njit(cache=True)
-def _anderson(sweep, i, TEAR, t, S, P, X, Z, LS, z, g):
+def _anderson(sweep, i, TEAR, t, S, P, X, Z, LS, PO, ZO, z, g):
     n = z.shape[0]
     tol, max_iter = LS[i, 5], int(LS[i, 6])
     xs = np.empty((MEMORY + 2, n))
@@ -184,13 +204,13 @@ def _anderson(sweep, i, TEAR, t, S, P, X, Z, LS, z, g):
                     dF[e, c] = (gs[a, e] - xs[a, e]) - (gs[b, e] - xs[b, e])
                     dG[e, c] = gs[a, e] - gs[b, e]
             f_last = gs[cnt - 1] - xs[cnt - 1]
-            gamma = np.linalg.lstsq(dF, f_last)[0]
+            gamma = least_squares(dF, f_last)
             x_new = gs[cnt - 1] - dG @ gamma
-        _write(S, TEAR, x_new)
-        sweep(t, S, P, X, Z)
+        write_tear(S, TEAR, x_new)
+        sweep(t, S, P, X, Z, PO, ZO)
         LS[i, 2] += 1
-        g_new = _flatten(S, TEAR)
-        if _residual(x_new, g_new, tol) <= 0.0:
+        g_new = flatten_tear(S, TEAR)
+        if residual(x_new, g_new, tol) <= 0.0:
             return True
         if not np.all(np.isfinite(g_new)):
             break
@@ -202,5 +222,22 @@ def _anderson(sweep, i, TEAR, t, S, P, X, Z, LS, z, g):
         xs[cnt] = x_new
         gs[cnt] = g_new
         cnt += 1
-    LS[i, 0] = _size(x_new, g_new)
+    LS[i, 0] = largest(x_new, g_new)
     return False
+
+
+TEMPLATES = ("solve_loop", "_newton", "_jacobian", "_anderson")
+
+
+def specialised(i: int) -> str:
+    """Source of loop i's solver ``solve{i}`` calling ``sweep{i}`` directly."""
+    out = []
+    for name in TEMPLATES:
+        src = inspect.getsource(globals()[name].py_func)
+        src = src.replace("def solve_loop(sweep, ", f"def solve{i}(")
+        for other in TEMPLATES[1:]:
+            src = src.replace(f"def {other}(sweep, ", f"def {other[1:]}{i}(")
+            src = src.replace(f"{other}(sweep, ", f"{other[1:]}{i}(")
+        src = re.sub(r"\bsweep\(", f"sweep{i}(", src)
+        out.append(src)
+    return "\n\n".join(out)

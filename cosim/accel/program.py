@@ -37,6 +37,8 @@ class Program:
     source: str
     sinks: list = field(default_factory=list)
     key: str = ""
+    po: np.ndarray | None = None     # per block: start, end of its parameters in P
+    zo: np.ndarray | None = None     # per block: start, end of its discrete state in Z
 
 
 def build_program(sim) -> Program:
@@ -68,11 +70,15 @@ def build_program(sim) -> Program:
         else:
             cols.extend(range(lay.n_out))
             sinks.append(_rowwise(rec, lay, start, len(cols)))
+    po = np.array([v for b in lay.blocks.values() for v in (b.p[0], b.p[0] + b.p[1])],
+                  dtype=np.int64)
+    zo = np.array([v for b in lay.blocks.values() for v in (b.z[0], b.z[0] + b.z[1])],
+                  dtype=np.int64)
     prog = Program(lay, mod.run, work, np.array(cols, dtype=np.int64),
-                   np.array(phg, dtype=np.int64), LS, loops, cached, text, sinks, key)
+                   np.array(phg, dtype=np.int64), LS, loops, cached, text, sinks, key, po, zo)
     # zero steps: compiles now (or loads the cached machine code), so the time is measured
     prog.function(0, 0, 0, sim.h, 1, lay.S, lay.P, lay.X, lay.Z, work,
-                  np.empty((1, 1 + len(cols))), prog.cap, prog.phg, LS)
+                  np.empty((1, 1 + len(cols))), prog.cap, prog.phg, LS, po, zo)
     return prog
 
 

@@ -81,12 +81,14 @@ class AcceleratedSimulation(Simulation):
         h, every = self.h, self.record_every
         S, P, X, Z, W, CAP, PHG, LS = (lay.S, lay.P, lay.X, lay.Z, prog.work, prog.cap,
                                        prog.phg, prog.loop_state)
+        PO, ZO = prog.po, prog.zo
         sinks = prog.sinks
         now = self._now
 
         def run(k0: int, k1: int, last: int) -> None:
             REC = np.empty(((k1 - k0) // every + 2, 1 + len(CAP)))
-            status, k, rows = fn(k0, k1, last, h, every, S, P, X, Z, W, REC, CAP, PHG, LS)
+            status, k, rows = fn(k0, k1, last, h, every, S, P, X, Z, W, REC, CAP, PHG, LS,
+                                 PO, ZO)
             now[0] = min(k, last)
             lay.pull()
             if rows:
@@ -105,4 +107,13 @@ class AcceleratedSimulation(Simulation):
         return run
 
 
-__all__ = ["AcceleratedSimulation", "MODES", "NoKernel", "blockers", "build_layout"]
+def precompile(diagram, overrides) -> float:
+    """Compile ``diagram`` into the cache (a sweep's workers then load it); the seconds."""
+    from ..api import check
+    model = check(diagram, [*overrides, "simulation.stop_time=0", "simulation.mode=accelerated"])
+    sim = AcceleratedSimulation(model, announce=True)
+    sim.run()
+    return sim.compile_time
+
+
+__all__ = ["precompile", "AcceleratedSimulation", "MODES", "NoKernel", "blockers", "build_layout"]

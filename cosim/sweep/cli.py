@@ -39,6 +39,8 @@ def register(subparsers) -> None:
     p.add_argument("--traces", action="store_true", help="keep each run's trace in DIR/traces")
     p.add_argument("--resume", action="store_true", help="skip the runs already in the table")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--accelerated", action="store_true",
+                   help="compile the diagram once (shared cache), every run accelerated")
     p.set_defaults(func=cmd_sweep)
 
 
@@ -51,6 +53,10 @@ def cmd_sweep(args) -> int:
             print(f"{r.id}  " + " ".join(r.overrides(spec)))
         return 0
     out = Path(args.output or Path("sweeps") / spec.name)
+    if args.accelerated and runs:   # docs/accelerated.md: compiled here, loaded by workers
+        from ..accel import precompile
+        spec.fixed["simulation.mode"] = "accelerated"
+        precompile(spec.diagram, runs[0].overrides(spec))
     result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,
                        traces=args.traces, resume=args.resume,
                        progress=not args.quiet and sys.stderr.isatty())

@@ -144,3 +144,68 @@ def test_cache_reused_for_params_and_renewed_for_structure():
     assert _key(cosim.load(base, ["simulation.solver=rk4"])) != k0        # structure: new
     assert _key(cosim.load(base, ["pd.den=[0.01, 1.0, 2.0]",
                                   "pd.num=[1.0, 2.0, 40.0]"])) != k0
+
+
+def test_stop_request_leaves_a_finished_trace(tmp_path):
+    """Ctrl-C / SIGTERM call request_stop (cosim.runner); the compiled run honours it at the
+    next chunk and the trace is finished and readable."""
+    from cosim.accel import AcceleratedSimulation
+    from cosim.recording import Recorder, channels_from_record
+
+    model = cosim.check(str(ROOT / "diagrams/demo.yaml"), ["simulation.stop_time=20"])
+    sim = AcceleratedSimulation(model, announce=False)
+    chans = channels_from_record(model, sim.schedule.out_buffers)
+    rec = Recorder(tmp_path / "stopped.mcap", chans, int(model.spec.simulation.step * 1e9),
+                   process=False)
+    sim.add_recorder(rec)
+    res = sim.run(progress=lambda n: sim.request_stop())
+    rec.finish()
+    assert sim.accelerated and not res.completed and res.reason == "stopped on request"
+    y = read_signals(tmp_path / "stopped.mcap", ["plant.y"])["/plant/y"]
+    assert len(y.t_ns) == res.steps == 2000            # one chunk, then the stop
+
+
+SWEEP = """
+name: acc
+diagram: DIAGRAM
+set: {simulation.stop_time: 1.5}
+grid:
+  parameters.kp: [20.0, 40.0]
+metrics:
+  end: final(plant.y[0])
+"""
+
+
+def test_sweep_accelerated_matches_interpreted(tmp_path):
+    from cosim.cli import main
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(SWEEP.replace("DIAGRAM", str(ROOT / "diagrams/demo.yaml")))
+    rows = {}
+    for flag in ([], ["--accelerated"]):
+        out = tmp_path / ("acc" if flag else "int")
+        assert main(["sweep", str(sweep), "-o", str(out), "-q", "--workers", "1", *flag]) == 0
+        lines = (out / "results.csv").read_text().splitlines()
+        rows[bool(flag)] = [line.rsplit(",", 1)[0] for line in lines]   # all but wall_s
+    assert rows[True] == rows[False] and rows[True][0].startswith("run,parameters.kp")
+    ends = [float(r.split(",")[3]) for r in rows[True][1:]]
+    assert len(set(ends)) == 2 and all(0.5 < e < 1.5 for e in ends)   # kp changes the result
+
+
+NOISY = """
+name: noisy
+simulation: {step: 0.01, stop_time: 1.0, seed: 3}
+blocks:
+  truth: {type: step, params: {time: 0.5, before: [1.0, 2.0, 0.0], after: [1.5, 2.0, 0.1]}}
+  lrf:   {type: laser_range_finder, params: {noise_std: 0.05}}
+connections: [truth.y -> lrf.pose]
+record: {every: 0.01, signals: [lrf.x_measured]}
+"""
+
+
+def test_seeded_noise_same_stream_and_run_length_is_no_structure(tmp_path):
+    a, b = run_both(cosim.loads(NOISY), tmp_path)
+    assert_same(a, b, rel=0.0)                       # the very same samples
+    x = a["/lrf/x_measured"]["value"]
+    assert 0.02 < float(np.std(x[:50])) < 0.08       # noise of std 0.05 around 1.0
+    k1 = _key(cosim.loads(NOISY))
+    assert _key(cosim.loads(NOISY.replace("stop_time: 1.0", "stop_time: 7.0"))) == k1
