@@ -7,7 +7,6 @@ from cosim.block import CONTINUOUS, Block, Kernel, Param, Port
 from cosim.errors import ParameterError
 
 from blocks.control.afc import IN_HIGH, IN_LOW, InertiaClip
-from blocks.math.kernel_math import remainder
 from blocks.robot.model import RobotModel
 from blocks.robot.params import (
     ACCEL_UNITS, INERTIA_SOURCE, POSE, POSE_UNITS, ROBOT_PARAMS, VELOCITY_UNITS, WHEELS)
@@ -145,7 +144,7 @@ def rac_output(t, p, x, z, u, y):
     px, py, pp = u[3][0], u[3][1], u[3][2]
     vx, vy, w = u[4][0], u[4][1], u[4][2]
     ex, ey = xr - px, yr - py
-    ep = remainder(pr - pp, _TWO_PI)
+    ep = math.remainder(pr - pp, _TWO_PI)
     ax = axr + p[3] * (vxr - vx) + p[0] * ex
     ay = ayr + p[4] * (vyr - vy) + p[1] * ey
     r, b, d = p[8], p[9], p[10]

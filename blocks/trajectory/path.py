@@ -13,8 +13,6 @@ from scipy.interpolate import CubicHermiteSpline, CubicSpline
 from cosim.block import jitable
 from cosim.errors import ParameterError
 
-from blocks.math.kernel_math import remainder
-
 _TWO_PI = 2.0 * math.pi
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(5)
 
@@ -97,7 +95,7 @@ def spline_at(p, o, s):
     cross = dx * ddy - dy * ddx
     k = cross / n2
     dk = (dx * 6.0 * y3 - dy * 6.0 * x3) / n2 - 2.0 * cross * (dx * ddx + dy * ddy) / (n2 * n2)
-    phi = h + remainder(math.atan2(dy, dx) - h, _TWO_PI)
+    phi = h + math.remainder(math.atan2(dy, dx) - h, _TWO_PI)
     return x, y, dx, dy, ddx, ddy, phi, k, dk
 
 

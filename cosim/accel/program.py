@@ -18,6 +18,8 @@ _registered: set = set()
 def register(functions) -> None:
     """Make plain kernel functions and helpers callable from compiled code (once each)."""
     from numba.extending import register_jitable
+    from .mathlib import install
+    install()
     for fn in functions:
         if fn not in _registered:
             register_jitable(fn)
