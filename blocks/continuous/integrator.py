@@ -1,9 +1,9 @@
 """Integrator: continuous state integrated by the engine's solver."""
 from __future__ import annotations
 
-from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
+from cosim.block import CONTINUOUS, INHERIT, Block, Kernel, Param, Port, kernel_slot
 
-from blocks.math.vectors import as_vector, fit
+from blocks.math.vectors import as_vector, copy_values, fit
 
 
 class Integrator(Block):
@@ -35,9 +35,19 @@ class Integrator(Block):
     def initialize(self, ctx) -> None:
         self.x[:] = self._x_init
         self.y[:] = self._x_init
+        self.use_kernel()
 
-    def output(self, t: float) -> None:
-        self.y[:] = self.x
+    output = kernel_slot   # the kernel's, from initialize
 
-    def derivatives(self, t: float):
-        return self.u[:]
+
+def integrator_output(t, p, x, z, u, y):
+    """Kernel: y = x."""
+    copy_values(y[0], x)
+
+
+def integrator_derivatives(t, p, x, z, u, dx):
+    """Kernel: dx/dt = u."""
+    copy_values(dx, u[0])
+
+
+Integrator.kernel = Kernel(output=integrator_output, derivatives=integrator_derivatives)

@@ -1,9 +1,9 @@
 """Unit delay: the input one sample period later."""
 from __future__ import annotations
 
-from cosim.block import BASE, INHERIT, Block, Param, Port
+from cosim.block import BASE, INHERIT, Block, Kernel, Param, Port, kernel_slot
 
-from blocks.math.vectors import as_vector, fit
+from blocks.math.vectors import as_vector, copy_values, fit
 
 
 class UnitDelay(Block):
@@ -30,11 +30,20 @@ class UnitDelay(Block):
         return {"y": n}
 
     def initialize(self, ctx) -> None:
-        self._state = fit(self._initial, len(self.y), "initial")
-        self.y[:] = self._state
+        self.y[:] = fit(self._initial, len(self.y), "initial")
+        self.use_kernel((), self.y[:])   # z: the delayed sample
 
-    def output(self, t: float) -> None:
-        self.y[:] = self._state
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def update(self, t: float) -> None:
-        self._state[:] = self.u
+
+def delay_output(t, p, x, z, u, y):
+    """Kernel: y[k] = x[k] (the state is z)."""
+    copy_values(y[0], z)
+
+
+def delay_update(t, p, x, z, u, y):
+    """Kernel: x[k+1] = u[k]."""
+    copy_values(z, u[0])
+
+
+UnitDelay.kernel = Kernel(output=delay_output, update=delay_update)

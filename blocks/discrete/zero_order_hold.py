@@ -1,7 +1,9 @@
 """Zero-order hold: sample a signal and hold it."""
 from __future__ import annotations
 
-from cosim.block import BASE, INHERIT, Block, Port
+from cosim.block import BASE, INHERIT, Block, Kernel, Port, kernel_slot
+
+from blocks.math.vectors import copy_values
 
 
 class ZeroOrderHold(Block):
@@ -17,5 +19,15 @@ class ZeroOrderHold(Block):
     outputs = (Port("y", size=INHERIT, doc="the sampled and held signal", like="u"),)
     sample_time = BASE
 
-    def output(self, t: float) -> None:
-        self.y[:] = self.u
+    def initialize(self, ctx) -> None:
+        self.use_kernel()
+
+    output = kernel_slot   # the kernel's, from initialize
+
+
+def hold_output(t, p, x, z, u, y):
+    """Kernel: y = u at the block's hits (held between them by the engine)."""
+    copy_values(y[0], u[0])
+
+
+ZeroOrderHold.kernel = Kernel(output=hold_output)

@@ -1,11 +1,13 @@
 """Parameter helpers shared by the generic blocks: scalars-or-vectors and broadcasting.
 
-Run only before the simulation (in ``check``/``resolve_sizes``), never per step.
+Run only before the simulation (in ``check``/``resolve_sizes``), never per step; except
+:func:`copy_values`, the kernels' element copy.
 """
 from __future__ import annotations
 
 from typing import Any
 
+from cosim.block import jitable
 from cosim.errors import ParameterError
 
 
@@ -71,3 +73,10 @@ def same_sizes(in_sizes: dict[str, int], names: list[str], param: str) -> int:
                 f"inputs must have equal sizes, but {first} has {n} and {name} has "
                 f"{in_sizes[name]}", param, hint="connect signals of the same size")
     return n
+
+
+@jitable
+def copy_values(dst, src):
+    """dst[i] = src[i] for every element of dst (kernels: outputs from states or inputs)."""
+    for i in range(len(dst)):
+        dst[i] = src[i]

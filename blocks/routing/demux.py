@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
 from cosim.errors import ParameterError
 
 from blocks.math.specialise import ElementMath
@@ -47,12 +47,27 @@ class Demux(Block):
                                                  for k in range(len(targets))],
                                  targets=targets)
         self.output = self._math.compile("demux_output", owner=self)
+        self.use_kernel(interpreted=False)
 
     def output(self, t: float) -> None:
         """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
         self._math.evaluate(t)
 
 
+@jitable
 def element(u):
     """The math of the demux, per output element: the input element it takes."""
     return u
+
+
+def demux_output(t, p, x, z, u, y):
+    """Kernel: [y1, y2, ...] = u."""
+    k = 0
+    for i in range(len(y)):
+        part = y[i]
+        for j in range(len(part)):
+            part[j] = element(u[0][k])
+            k += 1
+
+
+Demux.kernel = Kernel(output=demux_output)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
 from cosim.errors import ParameterError
 
 from blocks.math.specialise import ElementMath
@@ -45,12 +45,27 @@ class Mux(Block):
                  for j in range(n)]
         self._math = ElementMath(element, self.y, [[{"u": part}] for part in parts])
         self.output = self._math.compile("mux_output", owner=self)
+        self.use_kernel(interpreted=False)
 
     def output(self, t: float) -> None:
         """The definition, evaluated (replaced per instance in initialize by its compiled form)."""
         self._math.evaluate(t)
 
 
+@jitable
 def element(u):
     """The math of the mux, per output element: the input element it comes from."""
     return u
+
+
+def mux_output(t, p, x, z, u, y):
+    """Kernel: y = [u1, u2, ...]."""
+    k = 0
+    for i in range(len(u)):
+        part = u[i]
+        for j in range(len(part)):
+            y[0][k] = element(part[j])
+            k += 1
+
+
+Mux.kernel = Kernel(output=mux_output)

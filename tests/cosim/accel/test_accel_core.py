@@ -209,3 +209,44 @@ def test_seeded_noise_same_stream_and_run_length_is_no_structure(tmp_path):
     assert 0.02 < float(np.std(x[:50])) < 0.08       # noise of std 0.05 around 1.0
     k1 = _key(cosim.loads(NOISY))
     assert _key(cosim.loads(NOISY.replace("stop_time: 1.0", "stop_time: 7.0"))) == k1
+
+
+GENERIC = """
+name: generic
+simulation: {step: 0.01, stop_time: 2.0, solver: SOLVER}
+blocks:
+  c:    {type: constant, params: {value: [0.5, -1.0]}}
+  s:    {type: step, params: {time: 0.3, after: 2.0}}
+  mx:   {type: mux, params: {sizes: [2, 1]}}
+  k:    {type: gain, params: {k: [[1.0, 0.0, 2.0], [0.0, -1.0, 1.0]]}}
+  int:  {type: integrator, params: {initial: [0.1, 0.2]}}
+  dmx:  {type: demux, params: {sizes: [1, 1]}}
+  sat:  {type: saturation, params: {lower: -0.5, upper: 0.8}}
+  dly:  {type: unit_delay, sample_time: 0.05, params: {initial: 0.25}}
+  zoh:  {type: zero_order_hold, sample_time: 0.03}
+  lag:  {type: transfer_fn, params: {num: [1.0], den: [0.1, 1.0]}}
+  add:  {type: sum, params: {signs: "+-"}}
+connections:
+  - c.y -> mx.u1
+  - s.y -> mx.u2
+  - mx.y -> k.u
+  - k.y -> int.u
+  - int.y -> dmx.u
+  - dmx.y1 -> sat.u
+  - sat.y -> dly.u
+  - dmx.y2 -> zoh.u
+  - zoh.y -> lag.u
+  - dly.y -> add.u1
+  - lag.y -> add.u2
+record: {every: 0.01, signals: [int.y, sat.y, dly.y, zoh.y, lag.y, add.y, k.y]}
+"""
+
+
+@pytest.mark.parametrize("solver", ["euler", "rk4", "bs3"])
+def test_generic_blocks_multirate_match_interpreted(tmp_path, solver):
+    a, b = run_both(cosim.loads(GENERIC.replace("SOLVER", solver)), tmp_path)
+    assert_same(a, b, rel=0.0)                     # bit for bit
+    dly = a["/dly/y"]["value"]
+    assert dly[0] == 0.25 and len(set(dly[1:5].tolist())) == 1   # held between its samples
+    first = next(iter(a["/int/y"].fields.values()))
+    assert np.ptp(first) > 0.1                    # the integrator moved
