@@ -6,13 +6,19 @@ compile time cold (an empty cache directory) and cached (a second process would 
 same file; here a second build in this process, with numba's on-disk cache), and the
 largest difference of the final plant pose between the modes.
 
-    python bench/accelerated.py [--stop-time 64] [--only rac_afc_kf_constant]
+Then a Monte Carlo sweep (``--runs`` repeats over the seed of RAC-AFC-KF with noisy
+sensors, ``--sweep-time`` s each, 2 workers): wall time interpreted against
+``cosim sweep --accelerated`` with an empty cache (compile included) and again with the
+cache filled; the metrics agree to 1e-12 relative.
+
+    python bench/accelerated.py [--stop-time 64] [--only rac_afc_kf_constant] [--runs 100]
 """
 from __future__ import annotations
 
 import argparse
 import os
 import tempfile
+import time
 from pathlib import Path
 
 import cosim
@@ -35,6 +41,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stop-time", type=float, default=64.0)
     ap.add_argument("--only", action="append")
+    ap.add_argument("--runs", type=int, default=100, help="Monte Carlo runs (0: none)")
+    ap.add_argument("--sweep-time", type=float, default=10.0)
     args = ap.parse_args()
     os.environ["COSIM_ACCEL_CACHE"] = tempfile.mkdtemp(prefix="cosim-accel-bench-")
     print(f"{'diagram':<22} {'interp us/step':>14} {'accel us/step':>13} {'ratio':>7} "
@@ -52,6 +60,43 @@ def main() -> None:
         print(f"{case:<22} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {cold:14.2f} {cached:9.2f} "
               f"{dmax:11.2e}")
 
+    if args.runs:
+        sweep(args.runs, args.sweep_time)
+
+
+SWEEP = """
+name: bench_mc
+diagram: {diagram}
+set: {{simulation.stop_time: {stop}, lrf.noise_std: [0.02], cam.noise_std: [0.05, 0.05, 0.02]}}
+repeat: {runs}
+seed: 1
+metrics:
+  kf_plant_mm: 1e3 * mean(hypot(plant.pose[0] - kf.pose[0], plant.pose[1] - kf.pose[1]))
+"""
+
+
+def sweep(runs: int, stop: float) -> None:
+    from cosim.cli import main as cli
+    work = Path(tempfile.mkdtemp(prefix="cosim-accel-sweep-"))
+    os.environ["COSIM_ACCEL_CACHE"] = str(work / "cache")
+    spec = work / "mc.yaml"
+    spec.write_text(SWEEP.format(diagram=ROOT / "diagrams/paper/rac_afc_kf_constant.yaml",
+                                 stop=stop, runs=runs))
+    wall, tables = {}, {}
+    for name, flag in (("interpreted", []), ("cold", ["--accelerated"]),
+                       ("cached", ["--accelerated"])):
+        t0 = time.perf_counter()
+        assert cli(["sweep", str(spec), "-o", str(work / name), "-q", "--workers", "2",
+                    *flag]) == 0
+        wall[name] = time.perf_counter() - t0
+        rows = (work / name / "results.csv").read_text().splitlines()[1:]
+        tables[name] = [float(r.split(",")[2]) for r in rows]
+    worst = max(abs(a - b) / abs(a) for a, b in zip(tables["interpreted"], tables["cached"]))
+    print(f"Monte Carlo sweep, {runs} runs of {stop:g} s (RAC-AFC-KF, noisy sensors, 2 "
+          f"workers): interpreted {wall['interpreted']:.1f} s, accelerated "
+          f"{wall['cold']:.1f} s with the compile, {wall['cached']:.1f} s cached: "
+          f"{wall['interpreted'] / wall['cached']:.1f}x; metrics differ by {worst:.1e} "
+          f"relative at most")
 
 if __name__ == "__main__":
     main()
