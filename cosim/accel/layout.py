@@ -72,14 +72,16 @@ def missing_kernel(node) -> str | None:
     """Why ``node`` cannot run compiled (None: it can)."""
     blk = node.block
     k = type(blk).kernel
+    where = f"{node.where}: " if node.where else ""
     if k is None:
-        return f"block '{node.name}' ({node.type_name}) has no kernel form"
+        return f"{where}block '{node.name}' ({node.type_name}) has no kernel form"
     if blk.kernel_data() is None:
-        return (f"block '{node.name}' ({node.type_name}) has no kernel form with these "
+        return (f"{where}block '{node.name}' ({node.type_name}) has no kernel form with these "
                 f"parameters")
     if node.has_output and k.output is None or node.has_update and k.update is None or \
             node.n_states and k.derivatives is None:
-        return f"block '{node.name}' ({node.type_name}): its kernel lacks a function it needs"
+        return (f"{where}block '{node.name}' ({node.type_name}): its kernel lacks a function "
+                f"it needs")
     return None
 
 

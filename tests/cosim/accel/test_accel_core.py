@@ -101,7 +101,8 @@ def test_block_without_kernel_fails_when_required():
 def test_block_without_kernel_runs_interpreted_in_auto(capsys):
     summary = cosim.run(_third("auto"))
     assert summary.result.completed and summary.result.steps == 21
-    assert any("running interpreted: block 'op'" in w for w in summary.result.warnings)
+    assert any(w.startswith("running interpreted: <diagram>:") and "block 'op' (opaque) has no "
+               "kernel form" in w for w in summary.result.warnings)
 
 
 def test_nonfinite_names_block_port_time(tmp_path):
