@@ -26,7 +26,8 @@ from .yamlsrc import KEY, Marks, load_file, load_text
 TOP_KEYS = ("name", "description", "extends", "modules", "simulation", "parameters", "blocks",
             "connections", "record")
 SIM_KEYS = ("step", "stop_time", "solver", "seed", "algebraic_loops", "fmu_isolation",
-            "fmu_limits")
+            "fmu_limits", "mode")
+MODES = ("interpreted", "auto", "accelerated")  # docs/accelerated.md
 FMU_ISOLATION = ("none", "process")
 FMU_LIMITS = ("warn", "fail", "off")
 LOOP_KEYS = ("mode", "method", "tolerance", "max_iterations", "allow")
@@ -106,6 +107,7 @@ class SimulationSpec:
     loops: LoopPolicy = field(default_factory=LoopPolicy)
     fmu_isolation: str | None = None  # the default of every fmu block's isolate: auto
     fmu_limits: str | None = None     # the default of every fmu block's limits: auto
+    mode: str = "interpreted"         # interpreted | auto | accelerated (docs/accelerated.md)
 
 
 @dataclass
@@ -541,7 +543,8 @@ def _parse_simulation(s, W, P) -> SimulationSpec:
             ("fmu_isolation", FMU_ISOLATION,
              "process runs every fmu block with isolate: auto in its own process"),
             ("fmu_limits", FMU_LIMITS, "what an fmu block does with an input or start value "
-             "outside the model description's min/max")):
+             "outside the model description's min/max"),
+            ("mode", MODES, "see docs/accelerated.md")):
         if key in s:
             if s[key] not in choices:
                 P.append(Problem(f"{key} must be one of {', '.join(choices)}, got {s[key]!r}",

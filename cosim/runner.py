@@ -69,7 +69,7 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     (:mod:`cosim.live`); ``realtime``: pace the run at this multiple of wall time.
     """
     every = record_every(model)
-    sim = Simulation(model, record_every=every)
+    sim = make_simulation(model, every)
     session = None
     if live is not None or realtime is not None:   # binds the port now: a busy one is bad input
         from .live.session import LiveSession
@@ -146,6 +146,15 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
                                          failure)
     return RunSummary(model, result, trace_path if rec else None, n_channels,
                       getattr(sim, "stop_signal", None))
+
+
+def make_simulation(model: Model, every: int = 1) -> Simulation:
+    """The master for ``simulation.mode``: interpreted, or compiled (auto / accelerated)."""
+    mode = model.spec.simulation.mode
+    if mode == "interpreted":
+        return Simulation(model, record_every=every)
+    from .accel import AcceleratedSimulation
+    return AcceleratedSimulation(model, record_every=every, mode=mode)
 
 
 def sibling(path: str, what: str) -> str:

@@ -1,0 +1,102 @@
+"""Accelerated against interpreted mode on the paper's diagrams, in one run.
+
+For RAC, RAC-AFC and RAC-AFC-KF (64 s, 1 ms, bs3, recording off): microseconds per step
+interpreted and accelerated (the compile excluded: it is timed apart), their ratio, the
+compile time cold (an empty cache directory) and cached (a second process would load the
+same file; here a second build in this process, with numba's on-disk cache), and the
+largest difference of the final plant pose between the modes.
+
+Then a Monte Carlo sweep (``--runs`` repeats over the seed of RAC-AFC-KF with noisy
+sensors, ``--sweep-time`` s each, 2 workers): wall time interpreted against
+``cosim sweep --accelerated`` with an empty cache (compile included) and again with the
+cache filled; the metrics agree to 1e-12 relative.
+
+    python bench/accelerated.py [--stop-time 64] [--only rac_afc_kf_constant] [--runs 100]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import cosim
+from cosim.accel import AcceleratedSimulation
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = ("rac_constant", "rac_afc_constant", "rac_afc_kf_constant")
+
+
+def per_step(model, accelerated: bool):
+    sim = (AcceleratedSimulation(model, announce=False) if accelerated
+           else cosim.Simulation(model))
+    pose = sim.buffer("plant", "pose")
+    res = sim.run()
+    compile_s = getattr(sim, "compile_time", 0.0)
+    return (res.wall_time - compile_s) / res.steps * 1e6, compile_s, list(pose), sim
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--stop-time", type=float, default=64.0)
+    ap.add_argument("--only", action="append")
+    ap.add_argument("--runs", type=int, default=100, help="Monte Carlo runs (0: none)")
+    ap.add_argument("--sweep-time", type=float, default=10.0)
+    args = ap.parse_args()
+    os.environ["COSIM_ACCEL_CACHE"] = tempfile.mkdtemp(prefix="cosim-accel-bench-")
+    print(f"{'diagram':<22} {'interp us/step':>14} {'accel us/step':>13} {'ratio':>7} "
+          f"{'compile cold s':>14} {'cached s':>9} {'max |dpose|':>11}")
+    for case in args.only or CASES:
+        sets = [f"simulation.stop_time={args.stop_time}", "record.enabled=false"]
+        load = lambda: cosim.check(str(ROOT / "diagrams/paper" / f"{case}.yaml"), sets)  # noqa: E731
+        ti, _, pi, _ = per_step(load(), False)
+        _, cold, _, _ = per_step(cosim.check(str(ROOT / "diagrams/paper" / f"{case}.yaml"),
+                                             [sets[0].replace(str(args.stop_time), "0.01"),
+                                              sets[1]]), True)
+        ta, cached, pa, sim = per_step(load(), True)
+        assert sim.accelerated, f"{case} did not compile: {sim.warnings}"
+        dmax = max(abs(a - b) for a, b in zip(pi, pa))
+        print(f"{case:<22} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {cold:14.2f} {cached:9.2f} "
+              f"{dmax:11.2e}")
+
+    if args.runs:
+        sweep(args.runs, args.sweep_time)
+
+
+SWEEP = """
+name: bench_mc
+diagram: {diagram}
+set: {{simulation.stop_time: {stop}, lrf.noise_std: [0.02], cam.noise_std: [0.05, 0.05, 0.02]}}
+repeat: {runs}
+seed: 1
+metrics:
+  kf_plant_mm: 1e3 * mean(hypot(plant.pose[0] - kf.pose[0], plant.pose[1] - kf.pose[1]))
+"""
+
+
+def sweep(runs: int, stop: float) -> None:
+    from cosim.cli import main as cli
+    work = Path(tempfile.mkdtemp(prefix="cosim-accel-sweep-"))
+    os.environ["COSIM_ACCEL_CACHE"] = str(work / "cache")
+    spec = work / "mc.yaml"
+    spec.write_text(SWEEP.format(diagram=ROOT / "diagrams/paper/rac_afc_kf_constant.yaml",
+                                 stop=stop, runs=runs))
+    wall, tables = {}, {}
+    for name, flag in (("interpreted", []), ("cold", ["--accelerated"]),
+                       ("cached", ["--accelerated"])):
+        t0 = time.perf_counter()
+        assert cli(["sweep", str(spec), "-o", str(work / name), "-q", "--workers", "2",
+                    *flag]) == 0
+        wall[name] = time.perf_counter() - t0
+        rows = (work / name / "results.csv").read_text().splitlines()[1:]
+        tables[name] = [float(r.split(",")[2]) for r in rows]
+    worst = max(abs(a - b) / abs(a) for a, b in zip(tables["interpreted"], tables["cached"]))
+    print(f"Monte Carlo sweep, {runs} runs of {stop:g} s (RAC-AFC-KF, noisy sensors, 2 "
+          f"workers): interpreted {wall['interpreted']:.1f} s, accelerated "
+          f"{wall['cold']:.1f} s with the compile, {wall['cached']:.1f} s cached: "
+          f"{wall['interpreted'] / wall['cached']:.1f}x; metrics differ by {worst:.1e} "
+          f"relative at most")
+
+if __name__ == "__main__":
+    main()
