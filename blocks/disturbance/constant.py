@@ -6,7 +6,8 @@ from blocks.robot.params import WHEELS
 
 
 class ConstantTorque(Block):
-    """Constant wheel disturbance: torque = value (the paper's first case: 0.1 N m each)."""
+    """Constant wheel disturbance tau_d (the e_tau of eq 17): torque = value (the paper's first
+    case: 0.1 N m each)."""
 
     type_name = "constant_torque"
     outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",

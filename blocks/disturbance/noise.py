@@ -10,7 +10,8 @@ _CHUNK = 4096
 
 
 class TorqueNoise(Block):
-    """Gaussian torque noise: torque_i = mean_i + std_i N(0, 1), held over each base step.
+    """Gaussian torque noise (a random e_tau, eq 17): torque_i = mean_i + std_i N(0, 1), held
+    over each base step.
 
     Discrete (every base step); samples come from the block's seeded ctx.rng only, so a
     run is reproducible from the diagram seed.

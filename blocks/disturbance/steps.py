@@ -12,7 +12,8 @@ _EPS = 1e-9
 
 
 class TorqueSteps(Block):
-    """Torque steps: torque = initial for t < times[0], then values[k] for t >= times[k]."""
+    """Torque steps (a piecewise-constant e_tau, eq 17): torque = initial for t < times[0],
+    then values[k] for t >= times[k]."""
 
     type_name = "torque_steps"
     outputs = (Port("torque", size=2, unit="N m", doc="disturbance torques [right, left]",

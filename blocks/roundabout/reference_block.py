@@ -17,7 +17,7 @@ TIMING_KEYS = ("map_time_s", "search_time_s", "smooth_time_s", "plan_time_s")
 
 
 class RoundaboutReference(Trajectory):
-    """Reference trajectory through a roundabout: grid map, LS (or A*) plan, spline, speed V.
+    """Reference q_d of eq 17 through a roundabout: grid map, LS (or A*) plan, spline, speed V.
 
     In check() (before any step runs): the map is built from the parameters (or read from
     map_file with the lane rules of the parameters), the mission resolved (start: the

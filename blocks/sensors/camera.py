@@ -11,7 +11,7 @@ from blocks.robot.params import POSE, POSE_UNITS
 
 
 class CameraPose(Block):
-    """Camera-based pose measurement: pose + bias + noise, per element.
+    """Camera-based pose measurement (a row of Z_k = C q_k + v_k, eq 33): pose + bias + noise.
 
     White Gaussian noise of std noise_std [x m, y m, phi rad] is drawn from ctx.rng one
     sample ahead. wrap_heading reports phi in (-pi, pi] as an absolute heading sensor

@@ -12,7 +12,8 @@ from blocks.robot.params import ACCEL_UNITS, POSE, POSE_UNITS, VELOCITY_UNITS
 
 
 class Trajectory(Block):
-    """Time-parametrised reference path: pose (heading = path tangent), velocity, accel.
+    """Time-parametrised reference q_d of eq 17 (RAC): pose (heading = path tangent), velocity,
+    accel.
 
     path waypoints / figure4b: a natural cubic spline through the waypoints, re-fitted as a
     cubic spline in arc length s (knots every `spacing` m), so |dp/ds| = 1 and the path is
