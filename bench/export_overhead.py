@@ -1,8 +1,8 @@
 """An exported controller FMU inside a diagram against the Python controller blocks.
 
 The paper's RAC controller (diagrams/paper/subsystems/rac.yaml) is exported with
-``cosim fmu export`` (pythonfmu-hosted) and swapped into the hierarchical RAC case
-(diagrams/paper/hierarchical/rac_constant.yaml) for its Python blocks (made discrete every
+``cosim fmu export`` (pythonfmu-hosted) and swapped into the RAC case
+(diagrams/paper/rac_constant.yaml) for its Python blocks (made discrete every
 step, the FMU's own sampling). Both runs are checked to agree to 1e-9, then timed
 alternately, recording off; us per step and their ratio are measured within this one run.
 
@@ -22,7 +22,7 @@ from cosim.export.fmu import export_fmu
 from cosim.probe import Probe
 
 ROOT = Path(__file__).resolve().parents[1]
-CASE = ROOT / "diagrams" / "paper" / "hierarchical" / "rac_constant.yaml"
+CASE = ROOT / "diagrams" / "paper" / "rac_constant.yaml"
 DISCRETE = ["controller.rac.sample_time=-1", "controller.amps.sample_time=-1"]
 
 

@@ -5,4 +5,4 @@
 extends: _rac_afc.yaml
 name: afc
 blocks:
-  rac: {type: rac, params: [$robot, {kp: [0.0, 0.0, 0.0], kd: [0.0, 0.0, 0.0]}]}
+  controller: {type: subsystem, params: {gains: {kp: [0.0, 0.0, 0.0], kd: [0.0, 0.0, 0.0]}}}

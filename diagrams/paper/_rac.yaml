@@ -1,12 +1,10 @@
 # RAC alone (eq 13): a kinematic controller; its acceleration command times the inertia
-# estimate IN is the torque; no disturbance compensation.
+# estimate IN is the torque; no disturbance compensation (subsystems/rac.yaml).
 extends: _base.yaml
 name: rac
 blocks:
-  rac:  {type: rac, params: [$robot, $gains]}
-  amps: {type: gain, params: {k: $current_per_torque}}   # torque command -> motor current
+  controller: {type: subsystem,
+               params: {diagram: subsystems/rac.yaml, robot: $robot, gains: $gains}}
 connections:
-  - plant.pose -> rac.pose
-  - plant.velocity -> rac.velocity
-  - rac.torque -> amps.u
-  - amps.y -> motor.command
+  - robot.pose -> controller.pose
+  - robot.velocity -> controller.velocity

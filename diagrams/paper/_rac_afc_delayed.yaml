@@ -6,4 +6,4 @@ name: rac-afc-delayed
 simulation:
   algebraic_loops: {mode: error}
 blocks:
-  afc: {type: afc, params: [$robot, {form: delayed, kt: 0.265}]}
+  controller: {type: subsystem, params: {afc_form: delayed}}

@@ -1,37 +1,31 @@
-# RAC-AFC-KF: RAC acts on the Kalman filter's pose (eq 31-39) from noisy sensors: encoders ->
-# odometry (eq 7) for y and the KF input u = [V, phi_dot]; the laser range finder for x; the
-# camera and odometry headings fused for phi (eq 33-34).
-extends: _rac_afc.yaml
+# RAC-AFC-KF: RAC acts on the Kalman filter's pose (eq 31-39) from noisy sensors
+# (subsystems/robot_sensed.yaml: encoders, laser range finder, camera), fused in the
+# controller (subsystems/rac_afc_kf.yaml): encoders -> odometry (eq 7) for y and the KF
+# input u = [V, phi_dot]; the laser range finder for x; the camera and odometry headings
+# for phi (eq 33-34).
+extends: _with_afc.yaml
 name: rac-afc-kf
 blocks:
-  enc:   {type: encoder, params: {pulses_per_rev: 2000}}
-  odo:   {type: odometry, params: {r: $robot.r, b: $robot.b, d: $robot.d}}
-  lrf:   {type: laser_range_finder}
-  cam:   {type: camera_pose}
-  meas:  {type: pose_measurement}
-  kf:    {type: kalman_pose, params: {d: 0.03}}
-  vel:   {type: world_velocity, params: {d: 0.03}}
+  robot: {type: subsystem, params: {diagram: subsystems/robot_sensed.yaml}}
+  controller: {type: subsystem,
+               params: {diagram: subsystems/rac_afc_kf.yaml, robot: $robot, gains: $gains,
+                        kt: $kt}}
 connections:
-  - plant.wheel_angle -> enc.wheel_angle
-  - enc.speed -> odo.wheel_speed
-  - plant.pose -> lrf.pose, cam.pose
-  - lrf.x_measured -> meas.lrf_x
-  - odo.pose -> meas.odometry_pose
-  - cam.pose_measured -> meas.camera_pose
-  - odo.body_velocity -> kf.u, vel.body_velocity
-  - meas.z -> kf.z
-  - kf.pose -> rac.pose, vel.pose
-  - vel.velocity -> rac.velocity
+  - robot.tau -> controller.tau
+  - robot.wheel_accel -> controller.wheel_accel
+  - robot.encoder_speed -> controller.encoder_speed
+  - robot.lrf_x -> controller.lrf_x
+  - robot.camera_pose -> controller.camera_pose
 record:
   signals:
     - ref.pose
-    - plant.pose
-    - rac.error
-    - motor.tau
+    - robot.plant.pose
+    - controller.rac.error
+    - robot.motor.tau
     - dist.torque
-    - afc.disturbance_est
-    - kf.pose
-    - meas.z
-    - {signal: plant.pose, as: pose2d, frame: map}
-    - {signal: kf.pose, as: pose2d, frame: map, topic: /kf/pose/pose2d}
-    - {signal: plant.pose, as: transform2d, parent: map, child: base_link}
+    - controller.afc.disturbance_est
+    - controller.kf.pose
+    - controller.meas.z
+    - {signal: robot.plant.pose, as: pose2d, frame: map}
+    - {signal: controller.kf.pose, as: pose2d, frame: map, topic: /controller/kf/pose/pose2d}
+    - {signal: robot.plant.pose, as: transform2d, parent: map, child: base_link}

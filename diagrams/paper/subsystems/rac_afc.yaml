@@ -5,11 +5,9 @@
 name: rac-afc-controller
 inports: [pose_ref, vel_ref, acc_ref, pose, velocity, tau, wheel_accel]
 outports: [current, error, disturbance_est]
+extends: _parameters.yaml
 parameters:
-  robot: {r: 0.15, b: 0.75, d: 0.03, m: 31.0, m_w: 0.5, I: 15.625, I_w: 0.005}
-  gains: {kp: [2.0, 2.0, 2.0], kd: [1.0, 1.0, 1.0]}
   afc_form: ideal
-  kt: 0.265
 blocks:
   rac: {type: rac, params: [$robot, $gains]}
   afc: {type: afc, params: [$robot, {form: $afc_form, kt: $kt}]}

@@ -9,8 +9,8 @@ outports: [current, error, disturbance_est, kf_pose, z]
 blocks:
   odo:  {type: odometry, params: {r: $robot.r, b: $robot.b, d: $robot.d}}
   meas: {type: pose_measurement}
-  kf:   {type: kalman_pose, params: {d: 0.03}}
-  vel:  {type: world_velocity, params: {d: 0.03}}
+  kf:   {type: kalman_pose, params: {d: $robot.d}}
+  vel:  {type: world_velocity, params: {d: $robot.d}}
 connections:
   - encoder_speed -> odo.wheel_speed
   - lrf_x -> meas.lrf_x

@@ -6,10 +6,10 @@ name: rac-afc-measured-controller
 inports: [pose_ref, vel_ref, acc_ref, pose, velocity, wheel_angle, motor_current]
 parameters:
   afc_form: delayed
-  afc_window: 0.05
+  afc_window: 0.02     # s: the shortest span of >= 2 samples at 10 ms (docs)
 blocks:
   afc_enc: {type: encoder, params: {pulses_per_rev: 2000, accel_window: $afc_window}}
-  afc_tq:  {type: torque_from_current, params: {kt: 0.265, match_window: $afc_window}}
+  afc_tq:  {type: torque_from_current, params: {kt: $kt, match_window: $afc_window}}
 connections:
   - wheel_angle -> afc_enc.wheel_angle
   - motor_current -> afc_tq.current

@@ -4,12 +4,12 @@
 name: robot
 inports: [current, disturbance]
 outports: [pose, velocity, wheel_speed, wheel_accel, wheel_angle, tau, motor_current]
+extends: _parameters.yaml
 parameters:
-  robot: {r: 0.15, b: 0.75, d: 0.03, m: 31.0, m_w: 0.5, I: 15.625, I_w: 0.005}
-  motor_params: {mode: current, kt: 0.265}
+  pose0: [0.0, 0.0, 0.0]   # initial pose of the plant [m, m, rad]
 blocks:
-  motor: {type: dc_motor, params: $motor_params}
-  plant: {type: diff_drive, params: $robot}
+  motor: {type: dc_motor, params: {mode: current, kt: $kt}}
+  plant: {type: diff_drive, params: [$robot, {pose0: $pose0}]}
 connections:
   - current -> motor.command
   - disturbance -> plant.disturbance

@@ -212,7 +212,7 @@ def test_a_hierarchical_diagram_is_drawn_with_one_group_per_subsystem():
     from cosim.draw.paint import paint
     from cosim.draw.scene import build_scene
     from cosim.draw.svg import to_svg
-    scene = build_scene(ROOT / "diagrams" / "paper" / "hierarchical" / "rac_afc_kf_constant.yaml")
+    scene = build_scene(ROOT / "diagrams" / "paper" / "rac_afc_kf_constant.yaml")
     root = parse(to_svg(paint(scene, layout(scene, "grandalf"))))
     by_group = {g.get("data-group"): {b.get("data-name") for b in groups(g, "block")}
                 for g in groups(root, "group")}

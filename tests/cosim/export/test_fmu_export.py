@@ -17,7 +17,7 @@ fmpy = pytest.importorskip("fmpy")
 
 ROOT = Path(__file__).resolve().parents[3]
 SUBS = ROOT / "diagrams" / "paper" / "subsystems"
-CASE = ROOT / "diagrams" / "paper" / "hierarchical" / "rac_constant.yaml"
+CASE = ROOT / "diagrams" / "paper" / "rac_constant.yaml"
 # The FMU block is a discrete (co-simulation) block: its outputs are held over each step, so
 # the original controller is made discrete every step too (the same sampling).
 DISCRETE = ["controller.rac.sample_time=-1", "controller.amps.sample_time=-1"]

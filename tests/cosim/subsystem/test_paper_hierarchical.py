@@ -1,8 +1,10 @@
-"""The paper's cases rebuilt from subsystems give the flat cases' traces bit for bit.
+"""The paper's cases, built from the robot and controller subsystems, give the traces of the
+same cases written flat, bit for bit.
 
-diagrams/paper/hierarchical/<case>.yaml uses the robot and controller sub-diagrams of
-diagrams/paper/subsystems/; its topics are the flat ones with the subsystem's name in
-front (/plant/pose <-> /robot/plant/pose, /rac/error <-> /controller/rac/error)."""
+diagrams/paper/<case>.yaml includes diagrams/paper/subsystems/; tests/cosim/subsystem/flat/
+keeps the study's former flat controller files as the reference (test data only: the study
+runs the hierarchical files). Topics are the flat ones with the subsystem's name in front
+(/plant/pose <-> /robot/plant/pose, /rac/error <-> /controller/rac/error)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,15 +15,20 @@ import pytest
 import cosim
 from cosim.recording import read_signals
 
-PAPER = Path(__file__).resolve().parents[3] / "diagrams" / "paper"
+ROOT = Path(__file__).resolve().parents[3]
+PAPER = ROOT / "diagrams" / "paper"
+FLAT = Path(__file__).resolve().parent / "flat"
 ROBOT = {"plant", "motor", "enc", "lrf", "cam"}
-CASES = ["rac_constant", "afc_constant", "rac_afc_constant", "rac_afc_delayed_constant",
-         "rac_afc_measured_constant", "rac_afc_kf_constant"]
+CASES = {"rac_constant": "_rac", "afc_constant": "_afc", "rac_afc_constant": "_rac_afc",
+         "rac_afc_delayed_constant": "_rac_afc_delayed",
+         "rac_afc_measured_constant": "_rac_afc_measured",
+         "rac_afc_kf_constant": "_rac_afc_kf"}
 STOP = ["simulation.stop_time=3.0"]   # 3000 steps: the whole trace compared
+CONSTANT = ["dist.value=[0.1, 0.1]"]  # the flat reference's constant case
 # A block's random stream is keyed by its full name (two instances of one subsystem must not
 # share noise), so robot.cam draws other numbers than cam: the KF case is compared with its
 # sensor noise off, and separately shown to differ (only) in the noisy signals.
-QUIET = {"cam": "cam.noise_std=[0, 0, 0]", "lrf": "lrf.noise_std=[0]"}
+QUIET = ["cam.noise_std=[0, 0, 0]", "lrf.noise_std=[0]"]
 
 
 def hierarchical_topic(topic: str) -> str:
@@ -33,8 +40,8 @@ def hierarchical_topic(topic: str) -> str:
 
 
 @pytest.mark.parametrize("case", CASES)
-def test_hierarchical_case_equals_flat_case(tmp_path, case):
-    quiet = list(QUIET.values()) if "kf" in case else []
+def test_case_equals_the_flat_case(tmp_path, case):
+    quiet = QUIET if "kf" in case else []
     flat, hier = _traces(tmp_path, case, quiet)
     assert {hierarchical_topic(t) for t in flat} == set(hier)
     for topic, sig in flat.items():
@@ -45,13 +52,14 @@ def test_hierarchical_case_equals_flat_case(tmp_path, case):
         for name, column in sig.fields.items():
             assert np.array_equal(column, other[name]), f"{topic} {name}"   # bit for bit
     assert np.ptp(flat["/plant/pose"]["x"]) > 0.1   # the robot moved: a real comparison
+    assert np.any(flat["/dist/torque"]["right"] == 0.1)  # under the constant disturbance
 
 
 def _traces(tmp_path, case, flat_set):
     hier_set = [f"robot.{o}" for o in flat_set]
-    cosim.run(str(PAPER / f"{case}.yaml"), trace=str(tmp_path / "flat.mcap"),
-              overrides=STOP + flat_set)
-    cosim.run(str(PAPER / "hierarchical" / f"{case}.yaml"), trace=str(tmp_path / "hier.mcap"),
+    cosim.run(str(FLAT / f"{CASES[case]}.yaml"), trace=str(tmp_path / "flat.mcap"),
+              overrides=STOP + CONSTANT + flat_set)
+    cosim.run(str(PAPER / f"{case}.yaml"), trace=str(tmp_path / "hier.mcap"),
               overrides=STOP + hier_set)
     return (read_signals(str(tmp_path / "flat.mcap"), None),
             read_signals(str(tmp_path / "hier.mcap"), None))
