@@ -27,31 +27,26 @@ parameters:
 blocks:
   ref:   {type: roundabout_reference,
           params: [$roundabout, $mission, {start: $start, speed: 0.5, ramp_time: 1.0}]}
-  plant: {type: diff_drive, params: [$robot, {pose0: $start}]}
-  odo:   {type: odometry, params: {r: $robot.r, b: $robot.b, d: $robot.d, pose0: $start}}
-  kf:    {type: kalman_pose, params: {d: $robot.d, pose0: $start}}
-  fuzzy: {type: fuzzy_inertia, params: $fuzzy_heading}
-  rac:   {type: rac, params: [$robot, $gains, {inertia_source: input}]}
-  afc:   {type: afc, params: [$robot, {form: ideal, kt: 0.265, inertia_source: input}]}
+  robot: {type: subsystem, params: {pose0: $start}}
+  controller: {type: subsystem,
+               params: {diagram: paper/subsystems/rac_afc_kf_fuzzy.yaml, pose0: $start,
+                        fuzzy_params: $fuzzy_heading}}
   dist:  {type: constant_torque, params: {value: $disturbance.constant}}
-connections:
-  - kf.pose[2] -> fuzzy.phi
-  - fuzzy.inertia -> rac.inertia, afc.inertia
 record:
   every: 0.01
   signals:
     - ref.pose
     - ref.velocity
-    - plant.pose
-    - kf.pose
-    - rac.error
-    - fuzzy.inertia
-    - fuzzy.saturated
-    - motor.tau
+    - robot.plant.pose
+    - controller.kf.pose
+    - controller.rac.error
+    - controller.fuzzy.inertia
+    - controller.fuzzy.saturated
+    - robot.motor.tau
     - dist.torque
-    - afc.disturbance_est
-    - meas.z
+    - controller.afc.disturbance_est
+    - controller.meas.z
     - {signal: ref.pose, as: pose2d, frame: map, topic: /ref/pose/pose2d}
-    - {signal: plant.pose, as: pose2d, frame: map}
-    - {signal: kf.pose, as: pose2d, frame: map, topic: /kf/pose/pose2d}
-    - {signal: plant.pose, as: transform2d, parent: map, child: base_link}
+    - {signal: robot.plant.pose, as: pose2d, frame: map}
+    - {signal: controller.kf.pose, as: pose2d, frame: map, topic: /controller/kf/pose/pose2d}
+    - {signal: robot.plant.pose, as: transform2d, parent: map, child: base_link}

@@ -21,6 +21,7 @@ from cosim.sweep import load_sweep, run_sweep
 
 from .cases import diagram_dir
 from .results import CaseResult
+from .signals import AFC_ENCODER, CONTROLLER
 
 NAMES = ("rac_amplitude", "afc_floor", "afc_measured")
 PAPER_RAC_HARMONIC_MM = (50.0, 60.0)
@@ -101,7 +102,8 @@ def measured_lines(rows: list[dict], rac_none: CaseResult | None = None) -> list
              r"| W [ms] | encoder pulses/rev | h [ms] | max(\|e_x\|, \|e_y\|) [mm] | "
              r"RMS \|e_x\| [mm] | RAC / this |", "|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        head = (f"| {float(r['parameters.afc_window']) * 1e3:g} | {r['afc_enc.pulses_per_rev']} "
+        head = (f"| {float(r[f'{CONTROLLER}.afc_window']) * 1e3:g} "
+                f"| {r[f'{AFC_ENCODER}.pulses_per_rev']} "
                 f"| {float(r['simulation.step']) * 1e3:g} |")
         if r["status"] != "ok":
             lines.append(head + f" {r['status']}: {r['error'].split(';')[0][:100]} | — | — |")

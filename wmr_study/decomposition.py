@@ -6,7 +6,7 @@ disturbance) is run once with every source and once with each source removed by 
 overrides; each row of the table is one run (its trace is read back with
 :mod:`cosim.recording`). Sources:
 
-- encoder quantization: ``enc.pulses_per_rev=0`` (exact wheel speeds into odometry and RAC);
+- encoder quantization: ``robot.enc.pulses_per_rev=0`` (exact wheel speeds into odometry and RAC);
 - LRF and camera noise: their ``noise_std`` set to 0;
 - the KF: bypassed by a gain of 1 (``covariance: fading_memory``, ``xi: 1``, R = 1e-12):
   RAC then acts on the raw measurement z of eq 33-34;
@@ -26,16 +26,17 @@ import cosim
 from cosim.recording import read_signals
 
 from .cases import diagram_dir
+from .signals import AFC, CAMERA, DIST, ENCODER, KF, KF_TOPIC, LRF, PLANT_TOPIC, RAC, REF_TOPIC
 
 DIAGRAM = "roundabout_rac_afc_kf.yaml"
 STOP_TIME = 30.0
 """s: the entry and the first part of the circle (docs/study.md gives the choice)."""
 
-NO_QUANT = ("enc.pulses_per_rev=0",)
-NO_NOISE = ("lrf.noise_std=[0.0]", "cam.noise_std=[0.0, 0.0, 0.0]")
-NO_KF = ("kf.covariance=fading_memory", "kf.xi=1.0", "kf.R=[1e-12, 1e-12, 1e-12]")
-NO_FUZZY = ("rac.inertia_source=model", "afc.inertia_source=model")
-NO_DIST = ("dist.value=[0.0, 0.0]",)
+NO_QUANT = (f"{ENCODER}.pulses_per_rev=0",)
+NO_NOISE = (f"{LRF}.noise_std=[0.0]", f"{CAMERA}.noise_std=[0.0, 0.0, 0.0]")
+NO_KF = (f"{KF}.covariance=fading_memory", f"{KF}.xi=1.0", f"{KF}.R=[1e-12, 1e-12, 1e-12]")
+NO_FUZZY = (f"{RAC}.inertia_source=model", f"{AFC}.inertia_source=model")
+NO_DIST = (f"{DIST}.value=[0.0, 0.0]",)
 
 ROWS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("every source (the roundabout run)", ()),
@@ -72,8 +73,9 @@ def run_row(args: tuple[str, tuple[str, ...], float, str]) -> dict:
         cosim.run(model, trace)
     except cosim.RunError as exc:
         status = " ".join(str(exc).split())[:120]
-    s = read_signals(trace, ["/ref/pose", "/plant/pose", "/kf/pose"])
-    ref, plant, kf = (_xy(s, t) for t in ("/ref/pose", "/plant/pose", "/kf/pose"))
+    topics = [REF_TOPIC, PLANT_TOPIC, KF_TOPIC]
+    s = read_signals(trace, topics)
+    ref, plant, kf = (_xy(s, t) for t in topics)
     rms, mx = _rms_max_mm(ref, plant)
     kf_rms, _ = _rms_max_mm(kf, plant)
     return {"label": label, "sets": sets, "rms_mm": rms, "max_mm": mx, "kf_rms_mm": kf_rms,

@@ -2,14 +2,14 @@
 
 ``figure15(trace, png)`` reads everything from the trace itself: the map from ``/map``
 (foxglove.Grid), the plan from ``/plan/path`` and ``/plan/beams`` (SceneUpdate), the
-poses from the signal channels ``/ref/pose``, ``/plant/pose`` and ``/kf/pose``. So the
+poses from the signal channels ``/ref/pose``, ``/robot/plant/pose`` and ``/controller/kf/pose``. So the
 figure shows what was run, ``--set`` overrides included. With ``params`` (the
 ``roundabout_reference`` block's parameters) the map and plan are rebuilt from them
 instead (lane colours and direction arrows as in ``cosim plan --png``).
 
-Numbers returned (mm): tracking error e = ref.pose[0:2] - plant.pose[0:2] (max and RMS per
-axis, and of |e|), KF estimation error kf.pose[0:2] - plant.pose[0:2], and the driven
-path's distance to the planned path (cross-track, max and RMS); with ``/fuzzy/saturated``
+Numbers returned (mm): tracking error e = ref.pose[0:2] - robot.plant.pose[0:2] (max and RMS per
+axis, and of |e|), KF estimation error controller.kf.pose[0:2] - robot.plant.pose[0:2], and the driven
+path's distance to the planned path (cross-track, max and RMS); with ``/controller/fuzzy/saturated``
 recorded, the share of samples in which the fuzzy IN (Tables 1-2) sits at an outer value.
 """
 from __future__ import annotations
@@ -28,9 +28,8 @@ from blocks.roundabout.reference_block import RoundaboutReference
 
 from .plotting import draw_map, frame_map_axes, new_figure
 
-REF, PLANT, KF, MEAS = "/ref/pose", "/plant/pose", "/kf/pose", "/meas/z"
-SATURATED = "/fuzzy/saturated"
-"""fuzzy_inertia's flag: 1 while the heading is beyond Table 1's outer peaks."""
+from .signals import KF_TOPIC as KF, MEAS_TOPIC as MEAS, PLANT_TOPIC as PLANT, REF_TOPIC as REF
+from .signals import SATURATED_TOPIC as SATURATED
 
 
 def read_plan(trace: str | os.PathLike):
@@ -95,7 +94,7 @@ def tracking_numbers(signals: Mapping, path) -> dict[str, float]:
     """The error numbers (mm) of a run from its signals and the planned path."""
     ref, plant, kf = _xy(signals, REF), _xy(signals, PLANT), _xy(signals, KF)
     if ref is None or plant is None:
-        raise TraceError(f"the trace lacks {REF} or {PLANT} (record ref.pose and plant.pose)")
+        raise TraceError(f"the trace lacks {REF} or {PLANT} (record ref.pose and robot.plant.pose)")
     out = _pair_stats("tracking", ref, plant)
     if kf is not None:
         out.update(_pair_stats("kf", kf, plant))

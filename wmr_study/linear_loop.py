@@ -18,11 +18,12 @@ import numpy as np
 import cosim
 
 from .cases import BY_NAME
+from .signals import PLANT, RAC_ERROR
 
 TIMES = (3.0, 20.0, 40.0)
 """Linearisation times [s] on the path: the approach, inside the roundabout, near its exit."""
-INPUT = "plant.disturbance[0]"
-OUTPUTS = ("plant.wheel_speed[0]", "rac.error[0]", "rac.error[1]")
+INPUT = f"{PLANT}.disturbance[0]"
+OUTPUTS = (f"{PLANT}.wheel_speed[0]", f"{RAC_ERROR}[0]", f"{RAC_ERROR}[1]")
 KP, KD = 2.0, 1.0
 
 

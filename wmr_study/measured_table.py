@@ -15,6 +15,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 from cosim.recording import read_signals
 
+from .signals import PLANT_TOPIC, REF_TOPIC
+
 
 def arr(sig):
     f = sig.fields
@@ -31,7 +33,7 @@ def one(a):
     except cosim.CosimError as e:
         err = " ".join(str(e).split())[:150]
     s = read_signals(tr)
-    r, p = arr(s["/ref/pose"]), arr(s["/plant/pose"])
+    r, p = arr(s[REF_TOPIC]), arr(s[PLANT_TOPIC])
     n = min(len(r), len(p))
     e = (r[:n, :2] - p[:n, :2]) * 1000
     ok = np.all(np.isfinite(e), axis=1)

@@ -1,4 +1,4 @@
-"""Tracking-error statistics from arrays: e = ref.pose[0:2] - plant.pose[0:2].
+"""Tracking-error statistics from arrays: e = ref.pose[0:2] - robot.plant.pose[0:2].
 
 Samples that are not finite (a run that diverged: NaN fields are left out of the trace) are
 ignored; ``n`` counts the finite samples used. Values are in metres; the report prints mm.

@@ -335,7 +335,7 @@ def write_report(out_dir: Path, results: Mapping[str, CaseResult],
     runs = sorted({(r.step, r.stop_time) for r in results.values() if r.ok})
     setting = ", ".join(f"{st:g} s at h = {h * 1e3:g} ms" for h, st in runs) or "—"
     lines += [f"Runs: {setting}; solver and path as in `diagrams/paper/_base.yaml`. Error "
-              "e = ref.pose[0:2] - plant.pose[0:2] (position of the point P, a distance d "
+              "e = ref.pose[0:2] - robot.plant.pose[0:2] (position of the point P, a distance d "
               "ahead of the axle), from the traces (one sample every `record.every`). See "
               "docs/study.md for what each controller is and why the numbers differ from "
               "the paper's.", "",

@@ -1,7 +1,7 @@
 """One case's result, read back from its trace: poses, run metadata, the first error logged.
 
 A report from fresh runs and one from ``--from-traces`` are computed by this same code from
-the same bytes: ``ref.pose`` and ``plant.pose`` at the diagram's record rate, read through
+the same bytes: ``ref.pose`` and ``robot.plant.pose`` at the diagram's record rate, read through
 the engine's public trace reader (:mod:`cosim.recording`).
 
 A run that fails (NaN/Inf: the robot diverged; an algebraic loop that did not converge) is
@@ -23,8 +23,9 @@ from cosim.recording import read_log, read_metadata, read_signals
 
 from .cases import Case
 from .metrics import ErrorStats, error_stats
+from .signals import PLANT_TOPIC, REF_TOPIC
 
-POSE_TOPICS = ("/ref/pose", "/plant/pose")
+POSE_TOPICS = (REF_TOPIC, PLANT_TOPIC)
 POSE_FIELDS = ("x", "y", "phi")
 DIVERGED = re.compile(r"became (NaN|Inf)|did not converge|diverged")
 ERROR_LEVEL = 4          # foxglove.Log ERROR (5 = FATAL)
@@ -87,7 +88,7 @@ def _on_times(signal, times: np.ndarray) -> np.ndarray:
 
 
 def read_trace(path: str | os.PathLike) -> TraceData:
-    """ref.pose, plant.pose, the run metadata and the first error logged, from a trace.
+    """ref.pose, robot.plant.pose, the run metadata and the first error logged, from a trace.
 
     Both poses on the union of their log times (NaN where one has no sample)."""
     signals = read_signals(path, POSE_TOPICS)

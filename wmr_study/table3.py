@@ -22,10 +22,11 @@ from pathlib import Path
 from cosim.sweep import load_sweep, run_sweep
 
 from .cases import diagram_dir
+from .signals import KF
 
 PAPER_TABLE3 = {1: 31.3, 2: 28.8, 3: 26.7, 4: 29.6, 5: 30.5}
 """Table 3: mean difference between the trajectory before and after the KF [mm]."""
-XI = "kf.xi"
+XI = f"{KF}.xi"
 
 
 def sweep_dir() -> Path:
@@ -55,8 +56,8 @@ def table3_lines(main, why=None) -> list[str]:
     lines = ["## Table 3: the forgetting factor ξ (Monte Carlo)", "",
              f"`diagrams/sweeps/kf_xi.yaml` on `rac_afc_kf_none` ({_size(main)}; "
              "mean ± sample std over the seeds of each run's mean distance, mm). Sensor path: "
-             "`meas.z` (x from the LRF, y from odometry, phi fused; eq 33-34), i.e. the "
-             "trajectory before the KF; KF path: `kf.pose`, after it.", "",
+             "`controller.meas.z` (x from the LRF, y from odometry, phi fused; eq 33-34), i.e. the "
+             "trajectory before the KF; KF path: `controller.kf.pose`, after it.", "",
              "| ξ | paper [mm] | sensor path - ref | KF path - ref | sensor path - KF path | "
              "KF - true pose | sensor - true pose | tracking RMS |",
              "|---:|---:|---:|---:|---:|---:|---:|---:|"]

@@ -7,8 +7,8 @@
 name: afc_measured
 diagram: ../paper/rac_afc_measured_none.yaml
 zip:
-  parameters.afc_window:  [0.05, 0.05, 0.05, 0.02, 0.02, 0.01, 0.02, 0.01]
-  afc_enc.pulses_per_rev: [2000, 0, 2000, 2000, 0, 2000, 2000, 2000]
+  controller.afc_window:  [0.05, 0.05, 0.05, 0.02, 0.02, 0.01, 0.02, 0.01]
+  controller.afc_enc.pulses_per_rev: [2000, 0, 2000, 2000, 0, 2000, 2000, 2000]
   simulation.step:        [0.001, 0.001, 0.0005, 0.001, 0.001, 0.001, 0.01, 0.01]
 metrics:
   max_err_mm: 1e3 * max(max(abs(ref.pose[0] - plant.pose[0])), max(abs(ref.pose[1] - plant.pose[1])))

@@ -6,10 +6,12 @@ extends: rac_afc.yaml
 name: rac-afc-kf-controller
 inports: [pose_ref, vel_ref, acc_ref, tau, wheel_accel, encoder_speed, lrf_x, camera_pose]
 outports: [current, error, disturbance_est, kf_pose, z]
+parameters:
+  pose0: [0.0, 0.0, 0.0]   # the robot's initial pose: odometry's and the KF's start
 blocks:
-  odo:  {type: odometry, params: {r: $robot.r, b: $robot.b, d: $robot.d}}
+  odo:  {type: odometry, params: {r: $robot.r, b: $robot.b, d: $robot.d, pose0: $pose0}}
   meas: {type: pose_measurement}
-  kf:   {type: kalman_pose, params: {d: $robot.d}}
+  kf:   {type: kalman_pose, params: {d: $robot.d, pose0: $pose0}}
   vel:  {type: world_velocity, params: {d: $robot.d}}
 connections:
   - encoder_speed -> odo.wheel_speed
