@@ -8,7 +8,10 @@
 The text is parsed with :mod:`ast` and every node is checked against a whitelist; it is
 evaluated by walking that tree, never with ``eval``. A *signal* is ``block.port`` (its one
 field, or every field of a vector port), ``block.port[i]`` (the i-th field, 0-based) or
-``block.port.field`` (a named field, e.g. ``plant.pose.x``). Arithmetic (``+ - * / ** %``,
+``block.port.field`` (a named field, e.g. ``plant.pose.x``). Block names may hold dots (a
+subsystem's ``robot.plant``): a dotted name is read as the longest prefix that is a recorded
+``block.port``, the one name after it (if any) as a field, so ``robot.plant.pose.x`` is the
+field ``x`` of ``robot.plant.pose`` (:meth:`SignalRef.resolve`). Arithmetic (``+ - * / ** %``,
 unary ``-``) works element-wise on series and numbers; ``abs``, ``sqrt`` and ``hypot`` are
 element-wise; ``max``, ``min``, ``rms``, ``mean``, ``std``, ``final`` reduce a series to one
 number (``max(a, b)`` of several arguments is the element-wise maximum). A metric must end
@@ -58,21 +61,31 @@ class MetricError(ValueError):
 
 @dataclass(frozen=True)
 class SignalRef:
-    """``block.port`` with an optional field index or name."""
+    """A dotted name, ``block.port`` optionally followed by ``.field``, with an optional
+    field index; which dots split block, port and field is known only against the signals a
+    diagram records (:meth:`resolve`)."""
 
-    block: str
-    port: str
+    path: str
     index: int | None = None
-    field: str | None = None
-
-    @property
-    def name(self) -> str:
-        return f"{self.block}.{self.port}"
 
     def __str__(self) -> str:
-        if self.index is not None:
-            return f"{self.name}[{self.index}]"
-        return f"{self.name}.{self.field}" if self.field else self.name
+        return self.path if self.index is None else f"{self.path}[{self.index}]"
+
+    def prefixes(self) -> list[str]:
+        """The names this may denote a signal by, longest first (each has >= 2 parts)."""
+        parts = self.path.split(".")
+        return [".".join(parts[:k]) for k in range(len(parts), 1, -1)]
+
+    def resolve(self, names) -> tuple[str, str | None] | None:
+        """(signal ``block.port``, field name or None): the longest prefix of the path that
+        is in ``names`` and at most one name after it (none if indexed); None if no fit."""
+        for name in self.prefixes():
+            if name in names:
+                rest = self.path[len(name) + 1:]
+                if not rest:
+                    return name, None
+                return (name, rest) if "." not in rest and self.index is None else None
+        return None
 
 
 @dataclass(frozen=True)
@@ -119,17 +132,19 @@ def _signal(node) -> SignalRef | None:
     """A signal reference, or None if ``node`` is not one."""
     if isinstance(node, ast.Subscript):
         base = _signal(node.value)
-        if base is None or base.index is not None or base.field is not None:
+        if base is None or base.index is not None:
             return None
         idx = node.slice
         if not (isinstance(idx, ast.Constant) and type(idx.value) is int and idx.value >= 0):
             raise MetricError("an index is a whole number >= 0, e.g. plant.pose[0]", _col(idx))
-        return SignalRef(base.block, base.port, index=idx.value)
+        return SignalRef(base.path, index=idx.value)
     if isinstance(node, ast.Attribute):
+        parts = [node.attr]
+        while isinstance(node.value, ast.Attribute):
+            node = node.value
+            parts.append(node.attr)
         if isinstance(node.value, ast.Name):
-            return SignalRef(node.value.id, node.attr)
-        if isinstance(node.value, ast.Attribute) and isinstance(node.value.value, ast.Name):
-            return SignalRef(node.value.value.id, node.value.attr, field=node.attr)
+            return SignalRef(".".join([node.value.id, *reversed(parts)]))
     return None
 
 
@@ -194,28 +209,34 @@ def field_names(signal) -> list[str]:
     return list(signal.fields)
 
 
-def check_signal(ref: SignalRef, fields: list[str]) -> str | None:
-    """Why ``ref`` does not fit a channel with these fields (None: it fits)."""
+def check_signal(ref: SignalRef, signals: Mapping[str, object]) -> str | None:
+    """Why ``ref`` names no channel of ``signals`` (by ``block.port``), or does not fit its
+    fields (None: it fits)."""
+    found = ref.resolve(signals)
+    if found is None:
+        return f"no signal {ref} in the trace"
+    name, field = found
+    fields = field_names(signals[name])
     if ref.index is not None and ref.index >= len(fields):
-        return f"{ref} is out of range: {ref.name} has {len(fields)} fields ({', '.join(fields)})"
-    if ref.field is not None and ref.field not in fields:
-        return f"{ref.name} has no field {ref.field!r} (fields: {', '.join(fields)})"
+        return f"{ref} is out of range: {name} has {len(fields)} fields ({', '.join(fields)})"
+    if field is not None and field not in fields:
+        return f"{name} has no field {field!r} (fields: {', '.join(fields)})"
     return None
 
 
-def _column(signal, ref: SignalRef) -> np.ndarray:
+def _column(signal, ref: SignalRef, field: str | None) -> np.ndarray:
     names = field_names(signal)
     if ref.index is not None:
         return np.asarray(signal[names[ref.index]], dtype=float)
-    if ref.field is not None:
-        return np.asarray(signal[ref.field], dtype=float)
+    if field is not None:
+        return np.asarray(signal[field], dtype=float)
     if len(names) == 1:
         return np.asarray(signal[names[0]], dtype=float)
     return np.column_stack([signal[n] for n in names]).astype(float)
 
 
 def evaluate(metric: Metric, signals: Mapping[str, object]) -> float:
-    first = signals[metric.signals[0].name]
+    first = signals[metric.signals[0].resolve(signals)[0]]
     t = np.asarray(first.t, dtype=float)
     t0, t1 = metric.window
     keep = (t >= t0) & (t <= (math.inf if t1 is None else t1))
@@ -224,8 +245,9 @@ def evaluate(metric: Metric, signals: Mapping[str, object]) -> float:
 
     def series(ref: SignalRef) -> np.ndarray:
         if ref not in cache:
-            sig = signals[ref.name]
-            col = _column(sig, ref)
+            name, field = ref.resolve(signals)
+            sig = signals[name]
+            col = _column(sig, ref, field)
             st = np.asarray(sig.t, dtype=float)
             if st.shape == t.shape and np.array_equal(st, t):
                 cache[ref] = col[keep]

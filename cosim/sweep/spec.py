@@ -350,20 +350,31 @@ def _against(spec: SweepSpec, path: str, diagram, fixed: list[str]) -> list[Prob
     recorded = _recorded(diagram)
     for m in spec.metrics:
         for ref in m.signals:
-            if ref.block not in diagram.blocks:
-                close = difflib.get_close_matches(ref.block, list(diagram.blocks), n=1)
-                problems.append(Problem(f"metric {m.name}: no block named {ref.block!r}{of}",
+            block = _block_of(ref, diagram.blocks)
+            if block is None:
+                first = ref.path.split(".")[0]
+                close = difflib.get_close_matches(first, list(diagram.blocks), n=1)
+                problems.append(Problem(f"metric {m.name}: no block named {first!r}{of}",
                                         _metric_where(spec, m.name),
                                         hint=f"did you mean '{close[0]}'?" if close else
                                         f"blocks: {', '.join(diagram.blocks)}"))
-            elif recorded is not None and ref.name not in recorded:
-                close = difflib.get_close_matches(ref.name, sorted(recorded), n=1)
-                problems.append(Problem(f"metric {m.name}: signal {ref.name} is not recorded "
+            elif recorded is not None and ref.resolve(recorded) is None:
+                close = difflib.get_close_matches(ref.path, sorted(recorded), n=1)
+                problems.append(Problem(f"metric {m.name}: signal {ref} is not recorded "
                                         f"by the diagram{of}", _metric_where(spec, m.name),
                                         hint=(f"did you mean '{close[0]}'? " if close else "")
                                         + "add it to the diagram's record.signals, e.g. "
                                           f"set: {{record.signals: [...]}}"))
     return problems
+
+
+def _block_of(ref, blocks) -> str | None:
+    """The longest dotted prefix of the metric signal's path that names a block (a port name
+    must follow it), or None."""
+    for name in ref.prefixes()[1:] + [ref.path.split(".")[0]]:
+        if name in blocks:
+            return name
+    return None
 
 
 def _metric_where(spec: SweepSpec, name: str) -> Location | None:

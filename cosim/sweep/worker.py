@@ -25,7 +25,7 @@ from pathlib import Path
 import cosim
 from cosim.recording import read_signals
 
-from .metrics import Metric, check_signal, field_names
+from .metrics import Metric, check_signal
 
 MAX_BUNDLE_BYTES = 512 << 20
 
@@ -198,15 +198,13 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
 
 
 def metrics_from_trace(trace: str, metrics) -> dict[str, float]:
-    names = sorted({r.name for m in metrics for r in m.signals})
+    names = sorted({n for m in metrics for r in m.signals for n in r.prefixes()})
     raw = read_signals(trace, names)
     by_name = {f"{s.block}.{s.port}": s for s in raw.values()}
     out = {}
     for m in metrics:
         for ref in m.signals:
-            if ref.name not in by_name:
-                raise cosim.TraceError(f"metric {m.name}: no signal {ref.name} in the trace")
-            why = check_signal(ref, field_names(by_name[ref.name]))
+            why = check_signal(ref, by_name)
             if why:
                 raise cosim.TraceError(f"metric {m.name}: {why}")
         out[m.name] = m.evaluate(by_name)

@@ -15,5 +15,5 @@ zip:
   simulation.step: [0.001, 0.001, 0.0005, 0.001]
   simulation.algebraic_loops.tolerance: [1.0e-10, 1.0e-10, 1.0e-10, 1.0e-13]
 metrics:
-  max_ex_mm: 1e3 * max(abs(ref.pose[0] - plant.pose[0]))
-  max_ey_mm: 1e3 * max(abs(ref.pose[1] - plant.pose[1]))
+  max_ex_mm: 1e3 * max(abs(ref.pose[0] - robot.plant.pose[0]))
+  max_ey_mm: 1e3 * max(abs(ref.pose[1] - robot.plant.pose[1]))

@@ -11,5 +11,5 @@ zip:
   controller.afc_enc.pulses_per_rev: [2000, 0, 2000, 2000, 0, 2000, 2000, 2000]
   simulation.step:        [0.001, 0.001, 0.0005, 0.001, 0.001, 0.001, 0.01, 0.01]
 metrics:
-  max_err_mm: 1e3 * max(max(abs(ref.pose[0] - plant.pose[0])), max(abs(ref.pose[1] - plant.pose[1])))
-  rms_ex_mm: 1e3 * rms(ref.pose[0] - plant.pose[0])
+  max_err_mm: 1e3 * max(max(abs(ref.pose[0] - robot.plant.pose[0])), max(abs(ref.pose[1] - robot.plant.pose[1])))
+  rms_ex_mm: 1e3 * rms(ref.pose[0] - robot.plant.pose[0])

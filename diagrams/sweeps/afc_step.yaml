@@ -21,6 +21,6 @@ grid:
   simulation.step: [0.001, 0.0005, 0.00025]
 metrics:
   # max(|e_x|, |e_y|) of the point P over the run [mm]: the report's step table
-  max_err_mm: 1e3 * max(max(abs(ref.pose[0] - plant.pose[0])), max(abs(ref.pose[1] - plant.pose[1])))
-  rms_ex_mm: 1e3 * rms(ref.pose[0] - plant.pose[0])
-  rms_ey_mm: 1e3 * rms(ref.pose[1] - plant.pose[1])
+  max_err_mm: 1e3 * max(max(abs(ref.pose[0] - robot.plant.pose[0])), max(abs(ref.pose[1] - robot.plant.pose[1])))
+  rms_ex_mm: 1e3 * rms(ref.pose[0] - robot.plant.pose[0])
+  rms_ey_mm: 1e3 * rms(ref.pose[1] - robot.plant.pose[1])

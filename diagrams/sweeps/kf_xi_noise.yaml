@@ -9,15 +9,15 @@ name: kf_xi_noise
 diagram: ../paper/rac_afc_kf_none.yaml
 set: {simulation.stop_time: 20}
 grid:
-  kf.xi: [1, 3, 5]
+  controller.kf.xi: [1, 3, 5]
 zip:
-  lrf.noise_std: [[0.01], [0.05], [0.01]]
-  cam.noise_std: [[0.02, 0.02, 0.01], [0.1, 0.1, 0.05], [0.02, 0.02, 0.01]]
-  odo.r: [0.15, 0.15, 0.1515]
+  robot.lrf.noise_std: [[0.01], [0.05], [0.01]]
+  robot.cam.noise_std: [[0.02, 0.02, 0.01], [0.1, 0.1, 0.05], [0.02, 0.02, 0.01]]
+  controller.odo.r: [0.15, 0.15, 0.1515]
 repeat: 2
 seed: 1
 metrics:
-  sensor_ref_mm: 1e3 * mean(hypot(ref.pose[0] - meas.z[0], ref.pose[1] - meas.z[1]))
-  kf_ref_mm: 1e3 * mean(hypot(ref.pose[0] - kf.pose[0], ref.pose[1] - kf.pose[1]))
-  sensor_plant_mm: 1e3 * mean(hypot(plant.pose[0] - meas.z[0], plant.pose[1] - meas.z[1]))
-  kf_plant_mm: 1e3 * mean(hypot(plant.pose[0] - kf.pose[0], plant.pose[1] - kf.pose[1]))
+  sensor_ref_mm: 1e3 * mean(hypot(ref.pose[0] - controller.meas.z[0], ref.pose[1] - controller.meas.z[1]))
+  kf_ref_mm: 1e3 * mean(hypot(ref.pose[0] - controller.kf.pose[0], ref.pose[1] - controller.kf.pose[1]))
+  sensor_plant_mm: 1e3 * mean(hypot(robot.plant.pose[0] - controller.meas.z[0], robot.plant.pose[1] - controller.meas.z[1]))
+  kf_plant_mm: 1e3 * mean(hypot(robot.plant.pose[0] - controller.kf.pose[0], robot.plant.pose[1] - controller.kf.pose[1]))

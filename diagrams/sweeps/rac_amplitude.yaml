@@ -8,5 +8,5 @@ diagram: ../paper/rac_harmonic_paper_scale.yaml
 zip:
   dist.amplitude: [[0.1, 0.1], [0.24, 0.24], [0.3, 0.3], [1.0, 1.0]]
 metrics:
-  max_ex_mm: 1e3 * max(abs(ref.pose[0] - plant.pose[0]))
-  max_ey_mm: 1e3 * max(abs(ref.pose[1] - plant.pose[1]))
+  max_ex_mm: 1e3 * max(abs(ref.pose[0] - robot.plant.pose[0]))
+  max_ey_mm: 1e3 * max(abs(ref.pose[1] - robot.plant.pose[1]))
