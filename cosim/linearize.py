@@ -32,7 +32,7 @@ ABS_STEP = 1e-5
 """Default floor of the perturbation (for variables near zero)."""
 _RANK_TOL = 1e-9
 """Relative size below which a singular value of A counts as zero (for the DC gain)."""
-_PORT = re.compile(r"^([^.\[\]]+)\.([^.\[\]]+)(?:\[(\d+)\])?$")
+_PORT = re.compile(r"^([^\[\]]+)\.([^.\[\]]+)(?:\[(\d+)\])?$")   # block names may hold dots
 
 
 @dataclass

@@ -11,6 +11,7 @@ PLANT = f"{ROBOT}.plant"
 ENCODER, LRF, CAMERA = f"{ROBOT}.enc", f"{ROBOT}.lrf", f"{ROBOT}.cam"
 RAC, AFC, KF = f"{CONTROLLER}.rac", f"{CONTROLLER}.afc", f"{CONTROLLER}.kf"
 FUZZY, AFC_ENCODER = f"{CONTROLLER}.fuzzy", f"{CONTROLLER}.afc_enc"
+ODOMETRY, WORLD_VELOCITY = f"{CONTROLLER}.odo", f"{CONTROLLER}.vel"
 DIST = "dist"
 
 REF_POSE = "ref.pose"

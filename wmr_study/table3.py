@@ -22,7 +22,7 @@ from pathlib import Path
 from cosim.sweep import load_sweep, run_sweep
 
 from .cases import diagram_dir
-from .signals import KF
+from .signals import KF, LRF, ODOMETRY
 
 PAPER_TABLE3 = {1: 31.3, 2: 28.8, 3: 26.7, 4: 29.6, 5: 30.5}
 """Table 3: mean difference between the trajectory before and after the KF [mm]."""
@@ -86,9 +86,9 @@ def table3_lines(main, why=None) -> list[str]:
 
 
 def _scenario(values: dict) -> str:
-    if float(values.get("odo.r", "0.15")) != 0.15:
+    if float(values.get(f"{ODOMETRY}.r", "0.15")) != 0.15:
         return "odometry drift (odo.r +1 %)"
-    if "0.05" in str(values.get("lrf.noise_std", "")):
+    if "0.05" in str(values.get(f"{LRF}.noise_std", "")):
         return "LRF and camera noise x5"
     return "paper noise"
 

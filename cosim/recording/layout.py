@@ -5,9 +5,10 @@ A layout is the JSON Foxglove exports from Layouts > Export (``configById``, ``l
 trace's topics: a 3D panel showing every ``foxglove.*`` topic (map, plan, poses, frames),
 plots of the signal channels (grouped by topic, numeric fields only) and the log.
 
-A trace of the study (RAC-AFC-KF diagrams: ``/rac/error``, ``/motor/tau`` and
-``/afc/disturbance_est`` recorded) gets the study's plots instead: the tracking errors, the
-wheel torques, and the AFC disturbance estimate against the applied disturbance; the true,
+A trace of the study (RAC-AFC-KF diagrams: ``rac/error``, ``motor/tau`` and
+``afc/disturbance_est`` recorded, at the top level or inside subsystems, e.g.
+``/controller/rac/error``) gets the study's plots instead: the tracking errors, the wheel
+torques, and the AFC disturbance estimate against the applied disturbance; the true,
 reference and KF poses get their own colours. The layout shipped as package data
 (``cosim/data/foxglove-study-layout.json``, :func:`shipped_study_layout`) is the one
 ``cosim trace layout`` writes for the main job's trace (diagrams/roundabout_rac_afc_kf.yaml).
@@ -26,19 +27,20 @@ MAX_PLOTS = 6
 
 STUDY_PLOTS: tuple[tuple[str, tuple[tuple[str, str], ...]], ...] = (
     ("Tracking error pose_ref - pose (e_x, e_y [m], e_phi [rad])",
-     (("/rac/error", "e_x"), ("/rac/error", "e_y"), ("/rac/error", "e_phi"))),
+     (("rac/error", "e_x"), ("rac/error", "e_y"), ("rac/error", "e_phi"))),
     ("Wheel torques (motor output) [N m]",
-     (("/motor/tau", "right"), ("/motor/tau", "left"))),
+     (("motor/tau", "right"), ("motor/tau", "left"))),
     ("Disturbance: AFC estimate and applied [N m]",
-     (("/afc/disturbance_est", "right"), ("/afc/disturbance_est", "left"),
-      ("/dist/torque", "right"), ("/dist/torque", "left"))),
+     (("afc/disturbance_est", "right"), ("afc/disturbance_est", "left"),
+      ("dist/torque", "right"), ("dist/torque", "left"))),
 )
-"""The study's plots: (title, (topic, field) series); a series whose topic the trace lacks is
-left out, and a trace without the first three topics gets the generic plots."""
-STUDY_REQUIRED = ("/rac/error", "/motor/tau", "/afc/disturbance_est")
-POSE_COLORS = {"/ref/pose/pose2d": "#1f77b4", "/plant/pose/pose2d": "#2ca02c",
-               "/kf/pose/pose2d": "#ff7f0e"}
-"""3D arrows: reference (blue), true pose (green), KF estimate (orange)."""
+"""The study's plots: (title, (topic tail, field) series); a tail names the topic that ends
+in it (:func:`find_topic`); a series whose topic the trace lacks is left out, and a trace
+without the first three tails gets the generic plots."""
+STUDY_REQUIRED = ("rac/error", "motor/tau", "afc/disturbance_est")
+POSE_COLORS = {"ref/pose/pose2d": "#1f77b4", "plant/pose/pose2d": "#2ca02c",
+               "kf/pose/pose2d": "#ff7f0e"}
+"""3D arrows by topic tail: reference (blue), true pose (green), KF estimate (orange)."""
 STUDY_LAYOUT_FILE = "foxglove-study-layout.json"
 
 
@@ -63,8 +65,9 @@ def layout(topics: list[tuple[str, str, list[str]]],
     for t, s, _ in topics:
         if s in THREE_D_SCHEMAS:
             scene[t] = {"visible": True}
-            if t in POSE_COLORS:
-                scene[t].update(type="arrow", color=POSE_COLORS[t])
+            color = next((c for tail, c in POSE_COLORS.items() if _ends_in(t, tail)), None)
+            if color:
+                scene[t].update(type="arrow", color=color)
     config["3D!scene"] = {"cameraState": {"distance": 30, "perspective": False, "phi": 0,
                                           "thetaOffset": 90, "targetOffset": [0, 0, 0]},
                           "followMode": "follow-none", "followTf": "map", "scene": {},
@@ -98,10 +101,23 @@ def layout(topics: list[tuple[str, str, list[str]]],
 def study_plots(topics: list[tuple[str, str, list[str]]]) -> list[tuple[str, list[str]]] | None:
     """The study's plots (:data:`STUDY_PLOTS`) for these topics, or None for another trace."""
     fields = {t: set(fs) for t, _, fs in topics}
-    if not all(t in fields for t in STUDY_REQUIRED):
+    if not all(find_topic(tail, fields) for tail in STUDY_REQUIRED):
         return None
-    return [(title, [f"{t}.{f}" for t, f in series if f in fields.get(t, ())])
+    found = {tail: find_topic(tail, fields) for _, series in STUDY_PLOTS for tail, _ in series}
+    return [(title, [f"{found[tail]}.{f}" for tail, f in series
+                     if found[tail] and f in fields[found[tail]]])
             for title, series in STUDY_PLOTS]
+
+
+def _ends_in(topic: str, tail: str) -> bool:
+    return topic == "/" + tail or topic.endswith("/" + tail)
+
+
+def find_topic(tail: str, topics) -> str | None:
+    """The topic ending in ``tail`` (``rac/error``: ``/rac/error`` or a subsystem's
+    ``/controller/rac/error``); the shortest if several, None if none."""
+    hits = sorted((t for t in topics if _ends_in(t, tail)), key=lambda t: (len(t), t))
+    return hits[0] if hits else None
 
 
 def layout_for_trace(path: str | os.PathLike) -> dict:

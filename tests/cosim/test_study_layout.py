@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from cosim.cli import main
-from cosim.recording.layout import (STUDY_LAYOUT_FILE, layout_for_trace, layout_topics,
+from cosim.recording.layout import (STUDY_LAYOUT_FILE, find_topic, layout, study_plots,
+                                    layout_for_trace, layout_topics,
                                     shipped_study_layout, trace_topics)
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -54,14 +55,16 @@ def test_the_layout_is_well_formed_and_names_only_topics_of_the_trace(trace):
             topic, field = p["value"].rsplit(".", 1)
             assert field in topics[topic][1], p["value"]
     scene = panels["3D!scene"]["topics"]
-    for t in ("/map", "/map/obstacles", "/plan/path", "/plan/poses", "/plant/pose/pose2d",
-              "/kf/pose/pose2d", "/ref/pose/pose2d", "/plant/pose/transform2d"):
+    for t in ("/map", "/map/obstacles", "/plan/path", "/plan/poses", "/robot/plant/pose/pose2d",
+              "/controller/kf/pose/pose2d", "/ref/pose/pose2d",
+              "/robot/plant/pose/transform2d"):
         assert scene[t]["visible"], t
     assert panels["3D!scene"]["followTf"] == "map"
     plotted = {p["value"] for c in panels.values() for p in c.get("paths", ())}
-    assert {"/rac/error.e_x", "/rac/error.e_y", "/rac/error.e_phi", "/motor/tau.right",
-            "/motor/tau.left", "/afc/disturbance_est.right",
-            "/afc/disturbance_est.left"} <= plotted
+    assert {"/controller/rac/error.e_x", "/controller/rac/error.e_y",
+            "/controller/rac/error.e_phi", "/robot/motor/tau.right", "/robot/motor/tau.left",
+            "/controller/afc/disturbance_est.right", "/controller/afc/disturbance_est.left",
+            "/dist/torque.right"} <= plotted
     log = panels["RosOut!log"]["topicToRender"]
     assert topics[log][0] == "foxglove.Log"
 
@@ -75,9 +78,34 @@ def test_the_layout_ships_as_package_data():
 
 def test_pose_units_reach_the_main_job_trace(trace):
     schema = {t: s for t, s, _ in trace_topics(trace)}
-    assert schema["/plant/pose"] == "cosim.signal.plant.pose"
+    assert schema["/robot/plant/pose"] == "cosim.signal.robot.plant.pose"
     from cosim.recording import read_channels
     chans = {c.topic: c for c in read_channels(trace)}
-    assert chans["/plant/pose"].metadata["units"] == "m,m,rad"
-    assert chans["/kf/pose"].schema["properties"]["phi"]["description"] == "unit: rad"
-    assert chans["/rac/error"].metadata["units"] == "m,m,rad"
+    assert chans["/robot/plant/pose"].metadata["units"] == "m,m,rad"
+    assert chans["/controller/kf/pose"].schema["properties"]["phi"]["description"] == "unit: rad"
+    assert chans["/controller/rac/error"].metadata["units"] == "m,m,rad"
+
+
+SIGNAL = "cosim.signal.x"
+STUDY_TAILS = [("rac/error", ["e_x", "e_y", "e_phi"]), ("motor/tau", ["right", "left"]),
+               ("afc/disturbance_est", ["right", "left"]), ("dist/torque", ["right", "left"])]
+
+
+@pytest.mark.parametrize("prefix", [{}, {"rac": "/controller", "afc": "/controller",
+                                          "motor": "/robot"}])
+def test_study_plots_find_the_study_topics_flat_or_inside_subsystems(prefix):
+    topics = [(prefix.get(tail.split("/")[0], "") + "/" + tail, SIGNAL, fs)
+              for tail, fs in STUDY_TAILS]
+    topics.append((prefix.get("plant", "") + "/plant/pose/pose2d", "foxglove.PoseInFrame", []))
+    plots = study_plots(topics)
+    names = [t for t, _, _ in topics]
+    assert plots[0][1] == [f"{names[0]}.e_x", f"{names[0]}.e_y", f"{names[0]}.e_phi"]
+    assert plots[2][1][-1] == "/dist/torque.left"
+    assert layout(topics)["configById"]["3D!scene"]["topics"][names[-1]]["color"] == "#2ca02c"
+    assert study_plots(topics[1:]) is None                 # no rac/error: generic plots
+
+
+def test_find_topic_matches_whole_names_and_prefers_the_shortest():
+    topics = ["/controller/arm/rac/error", "/xrac/error", "/controller/rac/error"]
+    assert find_topic("rac/error", topics) == "/controller/rac/error"
+    assert find_topic("rac/error", ["/xrac/error"]) is None

@@ -11,6 +11,7 @@ from wmr_study.cases import Case, select
 from wmr_study.metrics import error_stats
 from wmr_study.report import step_table
 from wmr_study.results import result_from_trace
+from wmr_study.signals import PLANT_TOPIC, REF_TOPIC
 from wmr_study.step_study import from_table, spec as step_spec, study_from_rows
 from cosim.sweep import run_sweep
 from cosim.cli import main
@@ -31,11 +32,11 @@ def _table(md: str) -> dict[str, list[str]]:
 def _stats_from_csv(trace, tmp_path):
     """Errors computed independently of the study's reader: via `cosim trace export`."""
     out = tmp_path / (trace.stem + ".csv")
-    export_csv(trace, out, topics=["/ref/pose", "/plant/pose"])
+    export_csv(trace, out, topics=[REF_TOPIC, PLANT_TOPIC])
     with open(out) as f:
         rows = list(csv.DictReader(f))
     ref = np.array([[float(r["/ref/pose.x"]), float(r["/ref/pose.y"]), 0.0] for r in rows])
-    plant = np.array([[float(r["/plant/pose.x"]), float(r["/plant/pose.y"]), 0.0] for r in rows])
+    plant = np.array([[float(r[f"{PLANT_TOPIC}.x"]), float(r[f"{PLANT_TOPIC}.y"]), 0.0] for r in rows])
     return error_stats(ref, plant), len(rows)
 
 

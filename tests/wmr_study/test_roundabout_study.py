@@ -10,6 +10,7 @@ import orjson
 import pytest
 from mcap.reader import make_reader
 
+from wmr_study import signals as S
 from wmr_study.figure15 import figure15
 from cosim.cli import main
 from cosim.diagram import load
@@ -44,13 +45,15 @@ def test_variants_are_valid_and_keep_the_fuzzy_inertia_inside_eq_15():
     for path in [MAIN, *VARIANTS]:
         model = elaborate(load(str(path)))
         n = model.nodes
-        lo, hi = n["afc"].block._lo, n["afc"].block._hi
-        bounds = n["fuzzy"].block.inertia_bounds
+        lo, hi = n[S.AFC].block._lo, n[S.AFC].block._hi
+        bounds = n[S.FUZZY].block.inertia_bounds
         assert lo < bounds[0] and bounds[-1] < hi, path.name
-        assert n["rac"].block.b == n["plant"].block.b == n["odo"].block.b, path.name
-        assert n["kf"].block.d == n["plant"].block.d, path.name
+        plant = n[S.PLANT].block
+        assert n[S.RAC].block.b == plant.b == n[S.ODOMETRY].block.b, path.name
+        assert n[S.KF].block.d == n[S.WORLD_VELOCITY].block.d == plant.d, path.name
         ref = n["ref"].block
-        assert n["plant"].block.pose0 == pytest.approx(ref.mission.start), path.name
+        assert plant.pose0 == pytest.approx(ref.mission.start), path.name
+        assert n[S.KF].block.pose0 == n[S.ODOMETRY].block.pose0 == plant.pose0, path.name
         stop = model.spec.simulation.stop_time
         assert ref.duration < stop < ref.duration + 2.0, path.name   # the whole path, +~1 s
     assert {p.stem for p in VARIANTS} >= {"experimental_robot", "right_hand_traffic"}
@@ -91,8 +94,9 @@ def test_trace_messages_validate_against_channel_and_foxglove_schemas(trace):
     names = {ch: s for s, ch in ((s.name, c.topic) for s, c, _ in _messages(trace))}
     assert names["/map"] == "foxglove.Grid"
     assert names["/plan/path"] == names["/plan/beams"] == "foxglove.SceneUpdate"
-    assert names["/plant/pose/pose2d"] == names["/kf/pose/pose2d"] == "foxglove.PoseInFrame"
-    assert names["/plant/pose/transform2d"] == "foxglove.FrameTransform"
+    assert names[f"{S.PLANT_TOPIC}/pose2d"] == names[f"{S.KF_TOPIC}/pose2d"] \
+        == "foxglove.PoseInFrame"
+    assert names[f"{S.PLANT_TOPIC}/transform2d"] == "foxglove.FrameTransform"
     for topic in ("/map", "/plan/path", "/plan/beams", "/map/obstacles"):
         assert seen[topic] == 1
     if not REFERENCE.is_dir():
@@ -101,7 +105,7 @@ def test_trace_messages_validate_against_channel_and_foxglove_schemas(trace):
 
 def test_transform_is_map_to_base_link_at_the_true_pose(trace):
     for schema, channel, message in _messages(trace):
-        if channel.topic == "/plant/pose/transform2d":
+        if channel.topic == f"{S.PLANT_TOPIC}/transform2d":
             msg = orjson.loads(message.data)
             assert (msg["parent_frame_id"], msg["child_frame_id"]) == ("map", "base_link")
             assert msg["translation"]["x"] == pytest.approx(13.0, abs=0.01)

@@ -7,6 +7,8 @@ import pytest
 
 from cosim.sweep import load_sweep
 from wmr_study import decomposition, numbers, table3
+from wmr_study import signals as S
+from wmr_study.table3 import XI
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -15,7 +17,7 @@ def _group(xi, value, **values):
     st = {k: {"mean": value, "std": 0.1, "min": value, "max": value}
           for k in ("sensor_ref_mm", "kf_ref_mm", "sensor_kf_mm", "kf_plant_mm",
                     "sensor_plant_mm", "tracking_rms_mm")}
-    return {"values": {"kf.xi": str(xi), **values}, "n": 3, "ok": 3, "stats": st}
+    return {"values": {XI: str(xi), **values}, "n": 3, "ok": 3, "stats": st}
 
 
 def test_table3_rows_carry_the_paper_and_the_spread():
@@ -32,9 +34,9 @@ def test_the_sweeps_measure_before_and_after_the_filter():
     main = load_sweep(ROOT / "diagrams/sweeps/kf_xi.yaml")
     names = {m.name for m in main.metrics}
     assert {"sensor_ref_mm", "kf_ref_mm", "sensor_kf_mm", "kf_plant_mm"} <= names
-    assert main.grid["kf.xi"] == [1, 2, 3, 4, 5] and main.repeat >= 3
+    assert main.grid[XI] == [1, 2, 3, 4, 5] and main.repeat >= 3
     why = load_sweep(ROOT / "diagrams/sweeps/kf_xi_noise.yaml")
-    assert set(why.zipped) == {"lrf.noise_std", "cam.noise_std", "odo.r"}
+    assert set(why.zipped) == {f"{S.LRF}.noise_std", f"{S.CAMERA}.noise_std", f"{S.ODOMETRY}.r"}
 
 
 def test_decomposition_rows_are_runs(tmp_path):
@@ -44,7 +46,7 @@ def test_decomposition_rows_are_runs(tmp_path):
     assert all(r["status"] == "ok" and math.isfinite(r["rms_mm"]) for r in rows)
     lines = decomposition.decomposition_lines(rows, 0.5)
     assert "| every source (the roundabout run) |" in lines[-2]
-    assert "`enc.pulses_per_rev=0`" in lines[-1]
+    assert f"`{S.ENCODER}.pulses_per_rev=0`" in lines[-1]
 
 
 def test_numbers_splice_and_format():
