@@ -3,4 +3,4 @@
 extends: ../paper/rac_afc_harmonic.yaml
 name: rac-afc-harmonic-motor-fmu-me
 blocks:
-  motor: {type: fmu, params: {path: ../../fmus/dc_motor, kind: me}}
+  robot: {type: subsystem, params: {diagram: robot/motor_fmu_me.yaml}}

@@ -3,4 +3,4 @@
 extends: ../paper/rac_afc_harmonic.yaml
 name: rac-afc-harmonic-motor-held
 blocks:
-  motor: {type: dc_motor, params: $motor, sample_time: -1}
+  robot: {type: subsystem, params: {diagram: robot/motor_held.yaml}}

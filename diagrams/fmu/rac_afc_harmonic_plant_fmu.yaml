@@ -4,4 +4,4 @@
 extends: ../paper/rac_afc_harmonic.yaml
 name: rac-afc-harmonic-plant-fmu
 blocks:
-  plant: {type: fmu, params: {path: ../../fmus/wmr_plant, start: $robot}}
+  robot: {type: subsystem, params: {diagram: robot/plant_fmu.yaml}}

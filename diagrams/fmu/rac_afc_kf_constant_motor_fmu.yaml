@@ -3,4 +3,4 @@
 extends: ../paper/rac_afc_kf_constant.yaml
 name: rac-afc-kf-constant-motor-fmu
 blocks:
-  motor: {type: fmu, params: {path: ../../fmus/dc_motor, kind: me}}
+  robot: {type: subsystem, params: {diagram: robot/sensed_motor_fmu_me.yaml}}

@@ -6,4 +6,4 @@
 extends: ../paper/rac_none.yaml
 name: rac-none-plant-fmu-me
 blocks:
-  plant: {type: fmu, params: {path: ../../fmus/wmr_plant, kind: me, start: $robot}}
+  robot: {type: subsystem, params: {diagram: robot/plant_fmu_me.yaml}}

@@ -210,18 +210,18 @@ def _drop_output_deps(src: Path, tmp_path: Path) -> Path:
 
 def test_rac_only_diagram_has_no_algebraic_loop(plant, tmp_path):
     diagram = FMU_DIAGRAMS / "rac_none_plant_fmu_me.yaml"
-    model = elaborate(load(diagram, [f"plant.path={plant.fmu2}"]))
+    model = elaborate(load(diagram, [f"robot.plant.path={plant.fmu2}"]))
     assert model.loops == []
     order = evaluation_order(model.nodes, model.wires, model.loops)
     # pose before the controller, wheel_accel (torque feedthrough) after the motor
-    assert order.index("plant") < order.index("rac") < order.index("motor") \
-        < len(order) - 1 - order[::-1].index("plant")
-    assert main(["validate", str(diagram), "--set", f"plant.path={plant.fmu2}"]) == 0
+    assert order.index("robot.plant") < order.index("controller.rac") < order.index("robot.motor") \
+        < len(order) - 1 - order[::-1].index("robot.plant")
+    assert main(["validate", str(diagram), "--set", f"robot.plant.path={plant.fmu2}"]) == 0
     # the same FMU without per-output dependencies closes plant -> rac -> motor -> plant
     bad = _drop_output_deps(plant.fmu2, tmp_path)
     with pytest.raises(DiagramError, match="algebraic loop") as e:
-        elaborate(load(diagram, [f"plant.path={bad}"]))
-    assert "rac" in str(e.value) and "plant" in str(e.value)
+        elaborate(load(diagram, [f"robot.plant.path={bad}"]))
+    assert "controller.rac" in str(e.value) and "robot.plant" in str(e.value)
 
 
 # ---- through the engine: cosim compare against the Python plant --------------------------
@@ -236,7 +236,7 @@ def _run(diagram: Path, out: Path, *sets: str, stop: float = 2.0) -> Path:
 @pytest.fixture(scope="module")
 def traces(plant, tmp_path_factory):
     d = tmp_path_factory.mktemp("plant_runs")
-    at = f"plant.path={plant.fmu2}"
+    at = f"robot.plant.path={plant.fmu2}"
     half = "simulation.step=0.0005"
     return {
         "python": _run(PAPER / "rac_afc_harmonic.yaml", d / "python.mcap"),
@@ -257,14 +257,18 @@ def test_plant_diagrams_differ_in_one_line():
                  "rac_none_plant_fmu_me.yaml"):
         lines = [ln for ln in (FMU_DIAGRAMS / name).read_text().splitlines()
                  if ln.strip() and not ln.lstrip().startswith("#")]
-        assert lines[0].startswith("extends:")
-        assert sum("type: fmu" in ln for ln in lines) == 1 and "start: $robot" in lines[-1]
+        assert lines[0].startswith("extends:") and len(lines) == 4
+        robot = re.search(r"diagram: (robot/plant_fmu\w*\.yaml)", lines[-1])   # the robot variant
+        variant = [ln for ln in (FMU_DIAGRAMS / robot[1]).read_text().splitlines()
+                   if ln.strip() and not ln.lstrip().startswith("#")]
+        assert variant[0] == "extends: ../../paper/subsystems/robot.yaml" and len(variant) == 4
+        assert "type: fmu" in variant[-1] and "start: $robot" in variant[-1]
 
 
 @pytest.mark.parametrize("a,b,samples", [("me", "python", 201), ("rac_me", "rac_python", 101)])
 def test_me_plant_matches_python_plant(traces, a, b, samples):
     diffs = compare(traces[a], traces[b])
-    assert {d.topic for d in diffs} >= {"/plant/pose", "/motor/tau", "/rac/error"}
+    assert {d.topic for d in diffs} >= {"/robot/plant/pose", "/robot/motor/tau", "/controller/rac/error"}
     assert all(d.samples == samples for d in diffs)
     worst = max(diffs, key=lambda d: d.max_rel)
     assert worst.max_rel <= TOL_EXACT, worst
@@ -283,34 +287,34 @@ def test_cs_plant_matches_python_within_the_hold_error(traces):
     d = {f"{x.topic}.{x.field}": x for x in compare(traces["cs"], traces["python"])}
     # the path is ~1 m long after 2 s; the held plant outputs shift it by < 0.5 mm
     for f in ("x", "y", "phi"):
-        assert d[f"/plant/pose.{f}"].max_abs <= 5e-4, d[f"/plant/pose.{f}"]
-    assert d["/plant/pose.x"].max_abs > 1e-6                       # it is a real difference
-    for f in ("/motor/tau.right", "/motor/tau.left", "/afc/disturbance_est.right",
-              "/afc/disturbance_est.left"):
+        assert d[f"/robot/plant/pose.{f}"].max_abs <= 5e-4, d[f"/robot/plant/pose.{f}"]
+    assert d["/robot/plant/pose.x"].max_abs > 1e-6                       # it is a real difference
+    for f in ("/robot/motor/tau.right", "/robot/motor/tau.left", "/controller/afc/disturbance_est.right",
+              "/controller/afc/disturbance_est.left"):
         assert d[f].max_rel <= 1e-6, d[f]
     # first order in h: halving the step halves it (RK4 substeps alone would give h^4)
-    full = _max_diff(traces["cs"], traces["python"], "/plant/pose", "x", 1.0)
-    half = _max_diff(traces["cs_half"], traces["python_half"], "/plant/pose", "x", 1.0)
+    full = _max_diff(traces["cs"], traces["python"], "/robot/plant/pose", "x", 1.0)
+    half = _max_diff(traces["cs_half"], traces["python_half"], "/robot/plant/pose", "x", 1.0)
     assert 1.8 < full / half < 2.2, (full, half)
 
 
 # ---- bad parameters ---------------------------------------------------------------------
 @pytest.mark.parametrize("sets,said", [
-    (["plant.start.m=-1"], "m must be > 0 kg, got -1"),
-    (["plant.start.m_w=20"], "m_w must be in [0, m/2] (m = 31 kg includes both wheels), got 20"),
-    (["plant.start.m=2", "plant.start.m_w=1", "plant.start.d=1", "plant.start.I=0.01"],
+    (["robot.plant.start.m=-1"], "m must be > 0 kg, got -1"),
+    (["robot.plant.start.m_w=20"], "m_w must be in [0, m/2] (m = 31 kg includes both wheels), got 20"),
+    (["robot.plant.start.m=2", "robot.plant.start.m_w=1", "robot.plant.start.d=1", "robot.plant.start.I=0.01"],
      "is not positive definite"),
-    (["plant.kind=cs", "plant.start.n_substeps=0"], "n_substeps must be >= 1, got 0"),
+    (["robot.plant.kind=cs", "robot.plant.start.n_substeps=0"], "n_substeps must be >= 1, got 0"),
 ])
 def test_bad_parameters_fail_in_one_line(plant, capsys, sets, said):
     argv = ["run", str(FMU_DIAGRAMS / "rac_none_plant_fmu_me.yaml"), "--no-record",
-            "--stop-time", "0.01", "--quiet", "--set", f"plant.path={plant.fmu2}"]
+            "--stop-time", "0.01", "--quiet", "--set", f"robot.plant.path={plant.fmu2}"]
     for s in sets:
         argv += ["--set", s]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1, err
-    assert "block 'plant'" in err and "fmi2ExitInitializationMode returned fmi2Error" in err
+    assert "block 'robot.plant'" in err and "fmi2ExitInitializationMode returned fmi2Error" in err
     assert said in err
 
 
