@@ -144,7 +144,7 @@ def test_failed_run_keeps_a_readable_trace_with_the_error_logged(tmp_path, capsy
     assert len(err.strip().splitlines()) == 1
     summary, msgs, meta, _ = _read(out)
     assert meta["run"]["diagram"] == "rac-harmonic"
-    poses = [m for m in msgs if m[0] == "/plant/pose"]
+    poses = [m for m in msgs if m[0] == "/robot/plant/pose"]
     assert len(poses) == 7  # t = 0 .. 0.06 s at record.every = 0.01 s
     logs = [m[1] for m in msgs if m[0] == "/log"]
     assert logs and "output became NaN" in logs[-1]["message"]

@@ -14,10 +14,11 @@ def test_explain_shows_order_loops_stages_and_delays(capsys):
     out = capsys.readouterr().out
     lines = out.splitlines()
     order = [ln.split(".", 1)[1].split()[0] for ln in lines if ln[:4].strip().rstrip(".").isdigit()]
-    assert order.index("plant") < order.index("rac")  # the pose is read before the controller
-    assert "algebraic loop solved each step: motor, plant, afc" in out
+    # the pose is read before the controller
+    assert order.index("robot.plant") < order.index("controller.rac")
+    assert "algebraic loop solved each step: robot.motor, robot.plant, controller.afc" in out
     assert "re-evaluated at each solver stage" in out
-    assert "kf.pose -> rac.pose: kf is discrete" in out
+    assert "controller.kf.pose -> controller.rac.pose: controller.kf is discrete" in out
     assert "reads this input only in its update, so it acts on it one sample" in out
 
 
@@ -26,7 +27,8 @@ def test_explain_rac_evaluates_plant_before_and_after_controller(capsys):
     out = capsys.readouterr().out
     seq = [ln.split(".", 1)[1].split()[0] for ln in out.splitlines()
            if ln[:4].strip().rstrip(".").isdigit()]
-    assert seq == ["ref", "dist", "plant", "rac", "amps", "motor", "plant"]
+    assert seq == ["ref", "dist", "robot.plant", "controller.rac", "controller.amps",
+                   "robot.motor", "robot.plant"]
     assert "none: every signal is used at the time it is computed" in out
 
 

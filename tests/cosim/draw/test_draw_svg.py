@@ -138,7 +138,7 @@ def test_allowed_algebraic_loop_and_one_step_delays_as_cosim_explain_reports():
     path = ROOT / "diagrams" / "paper" / "rac_afc_kf_harmonic.yaml"
     root = parse(render(path, engine="grandalf")[0])
     loop = {g.get("data-name") for g in groups(root, "block") if g.get("data-loop") == "allowed"}
-    assert loop == {"motor", "plant", "afc"}
+    assert loop == {"robot.motor", "robot.plant", "controller.afc"}
     model = elaborate(load(path))
     late = {(f"{w.src}.{w.src_port}", f"{w.dst}.{w.dst_port}") for w, _, _ in wire_delays(model)}
     marked = {(g.get("data-src"), g.get("data-dst")) for g in groups(root, "edge")
@@ -195,7 +195,8 @@ def test_blocks_are_grouped_by_the_hierarchy_hook(tmp_path):
     assert group_of("robot.plant") == "robot" and group_of("plant") == ""
     assert group_of("robot.sensors.enc") == "robot.sensors"
     sensors = {"enc", "odo", "lrf", "cam", "meas"}
-    scene = build_scene(ROOT / "diagrams" / "paper" / "rac_afc_kf_none.yaml",
+    flat = ROOT / "tests" / "cosim" / "subsystem" / "flat" / "_rac_afc_kf.yaml"   # flat names
+    scene = build_scene(flat,
                         group=lambda n: "sensors" if n in sensors else "")
     svg = to_svg(paint(scene, layout(scene, "grandalf")))
     root = parse(svg)

@@ -279,7 +279,7 @@ def test_an_fmu_diagram_travels_to_dask_workers(tmp_path):
     p = tmp_path / "f.yaml"
     p.write_text(f"diagram: {ROOT / 'diagrams' / 'fmu' / 'rac_afc_harmonic_motor_fmu.yaml'}\n"
                  "set: {simulation.stop_time: 0.1}\ngrid: {simulation.step: [0.001, 0.0005]}\n"
-                 "metrics: {m: 'max(abs(ref.pose[0] - plant.pose[0]))'}\n", encoding="utf-8")
+                 "metrics: {m: 'max(abs(ref.pose[0] - robot.plant.pose[0]))'}\n", encoding="utf-8")
     dask = run_sweep(p, tmp_path / "d", workers=2, scheduler="local")
     local = run_sweep(p, tmp_path / "l", workers=2)
     assert [r["status"] for r in dask.rows] == ["ok", "ok"], dask.rows
