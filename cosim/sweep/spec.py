@@ -352,7 +352,7 @@ def _against(spec: SweepSpec, path: str, diagram, fixed: list[str]) -> list[Prob
         for ref in m.signals:
             block = _block_of(ref, diagram.blocks)
             if block is None:
-                first = ref.path.split(".")[0]
+                first = ref.path.rsplit(".", 1)[0]          # block.port: all but the port
                 close = difflib.get_close_matches(first, list(diagram.blocks), n=1)
                 problems.append(Problem(f"metric {m.name}: no block named {first!r}{of}",
                                         _metric_where(spec, m.name),

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import cosim
+from cosim.errors import DiagramError
 from cosim.cli import main
 from cosim.recording import read_signals
 from cosim.subsystem import compose
@@ -154,21 +155,36 @@ def test_selection_composition():
         compose(Selection((4, 5), text="4,5"), Selection((2,), text="2"))
 
 
-def test_sweep_over_a_hierarchical_path(tmp_path):
+def test_sweep_over_a_hierarchical_path_with_a_nested_metric(tmp_path):
     from cosim.sweep import run_sweep
-    # the swept --set path is hierarchical; a metric names top-level blocks only
-    # (``a.int.y`` would read as block.port.field), so the output goes through a probe
-    text = TOP.replace("connections:\n", "  probe: {type: gain, params: {k: 1.0}}\n"
-                       "connections:\n  - a.y -> probe.u\n").replace(
-        "record: [a.int.y, a.y, a.e]", "record: [probe.y]")
-    top = _write(tmp_path, {"top.yaml": text, "sub/loop.yaml": LOOP})
+    # the swept --set path and the metric's signal are both inside the subsystem:
+    # a.int.y reads as block a.int, port y (the longest recorded block.port prefix)
+    top = _write(tmp_path, {"top.yaml": TOP, "sub/loop.yaml": LOOP})
     sweep = tmp_path / "s.yaml"
     sweep.write_text("name: s\ndiagram: top.yaml\ngrid:\n  a.g.k: [1.0, 3.0]\n"
-                     "metrics:\n  last: final(probe.y)\n", encoding="utf-8")
+                     "metrics:\n  last: final(a.int.y)\n  first: final(a.int.y[0])\n",
+                     encoding="utf-8")
     res = run_sweep(sweep, tmp_path / "out", workers=1)
     last = sorted(float(r["last"]) for r in res.rows)
     assert last == pytest.approx([1 - np.exp(-0.9), 1 - np.exp(-2.7)], rel=1e-6)
+    assert all(r["first"] == r["last"] for r in res.rows)
     assert top.exists()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: s\ndiagram: top.yaml\ngrid:\n  a.g.k: [1.0]\n"
+                   "metrics:\n  m: final(a.intt.y)\n", encoding="utf-8")
+    with pytest.raises(DiagramError, match=r"metric m: no block named 'a.intt' \(hint: did you mean 'a.int'\?\)"):
+        run_sweep(bad, tmp_path / "bad", workers=1)
+
+
+def test_a_nested_metric_name_resolves_to_the_longest_recorded_prefix():
+    from cosim.sweep.metrics import SignalRef
+    names = {"robot.plant.pose", "robot.plant", "ref.pose"}
+    assert SignalRef("robot.plant.pose.x").resolve(names) == ("robot.plant.pose", "x")
+    assert SignalRef("robot.plant.pose").resolve(names) == ("robot.plant.pose", None)
+    assert SignalRef("robot.plant.pose", index=1).resolve(names) == ("robot.plant.pose", None)
+    assert SignalRef("robot.plant.pose.x", index=0).resolve(names) is None   # field and index
+    assert SignalRef("robot.plant.pose.x.y").resolve(names) is None          # two names after
+    assert SignalRef("plant.pose").resolve(names) is None
 
 
 BAD = [
