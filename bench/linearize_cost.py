@@ -51,10 +51,10 @@ def main() -> None:
         sim.terminate()
 
     def linear():
-        cosim.linear_model(CASE, args.at, ["plant.disturbance[0]"], ["rac.error"])
+        cosim.linear_model(CASE, args.at, ["robot.plant.disturbance[0]"], ["controller.rac.error"])
 
     t_run, t_lin = _best(plain, linear)
-    lin = cosim.linear_model(CASE, args.at, ["plant.disturbance[0]"], ["rac.error"])
+    lin = cosim.linear_model(CASE, args.at, ["robot.plant.disturbance[0]"], ["controller.rac.error"])
     print(f"linearise rac_afc_none at {args.at:g} s ({len(lin.states)} states, 1 input, "
           f"3 outputs): {t_lin:.3f} s; interpreted run to T: {t_run:.3f} s; "
           f"ratio {t_lin / t_run:.2f}")

@@ -26,6 +26,7 @@ from cosim.instance import make_context  # the hand loop seeds its blocks exactl
 ROOT = Path(__file__).resolve().parents[1]
 DIAGRAM = ROOT / "diagrams" / "paper" / "rac_afc_kf_constant.yaml"
 WIRES = [  # (src block, src port, dst block, dst port): the diagram's connections, by hand
+    # (blocks by their name inside the robot/controller subsystem: robot.plant -> plant)
     ("ref", "pose", "rac", "pose_ref"), ("ref", "velocity", "rac", "vel_ref"),
     ("ref", "accel", "rac", "acc_ref"), ("motor", "tau", "plant", "torque"),
     ("plant", "wheel_speed", "motor", "omega"), ("dist", "torque", "plant", "disturbance"),
@@ -41,21 +42,25 @@ WIRES = [  # (src block, src port, dst block, dst port): the diagram's connectio
 ]
 
 
+def short(name: str) -> str:
+    return name.rsplit(".", 1)[-1]
+
+
 def hand_blocks(stop: float):
     """The diagram's blocks (parameters from the YAML), bound by hand."""
     model = cosim.check(cosim.load(DIAGRAM, [f"simulation.stop_time={stop}"]))
     sim = model.spec.simulation
-    B = {n: node.block for n, node in model.nodes.items()}
+    B = {short(n): node.block for n, node in model.nodes.items()}
     for n, node in model.nodes.items():
         for p, size in node.out_sizes.items():
-            setattr(B[n], p, [0.0] * size)
+            setattr(B[short(n)], p, [0.0] * size)
         for p, port in node.inputs.items():
-            setattr(B[n], p, [port.default] * node.in_sizes[p])
-        B[n].x = [0.0] * node.n_states
+            setattr(B[short(n)], p, [port.default] * node.in_sizes[p])
+        B[short(n)].x = [0.0] * node.n_states
     for s, sp, d, dp in WIRES:
         setattr(B[d], dp, getattr(B[s], sp))
-    for n, node in model.nodes.items():
-        B[n].initialize(make_context(sim.step, sim.step * node.period, stop, sim.seed, n))
+    for n, node in model.nodes.items():   # seeded by the full name, as the engine does
+        B[short(n)].initialize(make_context(sim.step, sim.step * node.period, stop, sim.seed, n))
     return B, model
 
 
@@ -143,10 +148,10 @@ def engine(stop: float, extra=()) -> tuple[float, list]:
     sim = Simulation(model)
     t0 = time.perf_counter()
     sim.run()
-    return time.perf_counter() - t0, list(sim.buffer("plant", "pose"))
+    return time.perf_counter() - t0, list(sim.buffer("robot.plant", "pose"))
 
 
-FADING = ["kf.covariance=fading_memory"]   # today's eq 35 form before issue 12
+FADING = ["controller.kf.covariance=fading_memory"]   # today's eq 35 form before issue 12
 
 
 def block_costs(extra=()) -> list[tuple[str, float]]:
@@ -154,7 +159,7 @@ def block_costs(extra=()) -> list[tuple[str, float]]:
     model = cosim.check(cosim.load(DIAGRAM, ["simulation.stop_time=2", *extra]))
     sim = Simulation(model)
     sim.run()
-    blk = {n: node.block for n, node in model.nodes.items()}
+    blk = {short(n): node.block for n, node in model.nodes.items()}
     fz = cosim.check(cosim.load(ROOT / "diagrams" / "roundabout_rac_afc_kf.yaml",
                         ["simulation.stop_time=0.01"])) \
         if (ROOT / "diagrams" / "roundabout_rac_afc_kf.yaml").exists() else None
@@ -170,12 +175,12 @@ def block_costs(extra=()) -> list[tuple[str, float]]:
     cost("kf output", lambda: blk["kf"].output(1.0))
     fm = cosim.check(cosim.load(DIAGRAM, ["simulation.stop_time=2", *FADING]))
     Simulation(fm).run()
-    kf_fm = fm.nodes["kf"].block
+    kf_fm = fm.nodes["controller.kf"].block
     cost("kf update (fading_memory)", lambda: kf_fm.update(1.0), 2000)
-    if fz is not None and "fuzzy" in fz.nodes:
+    if fz is not None and "controller.fuzzy" in fz.nodes:
         s2 = Simulation(fz)
         s2.run()
-        f = fz.nodes["fuzzy"].block
+        f = fz.nodes["controller.fuzzy"].block
         cost("fuzzy output", lambda: f.output(1.0))
     else:
         from blocks.control.fuzzy_inertia import FuzzyInertia
