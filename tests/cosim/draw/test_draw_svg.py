@@ -144,7 +144,7 @@ def test_allowed_algebraic_loop_and_one_step_delays_as_cosim_explain_reports():
     marked = {(g.get("data-src"), g.get("data-dst")) for g in groups(root, "edge")
               if g.get("data-delay")}
     assert marked == late and len(late) >= 3
-    kf_u = next(g for g in groups(root, "edge") if g.get("data-dst") == "kf.u")
+    kf_u = next(g for g in groups(root, "edge") if g.get("data-dst") == "controller.kf.u")
     assert kf_u.get("data-delay") == "delay" and "z\u207b\u00b9" in texts(kf_u)
     assert "allowed" in " ".join(texts(groups(root, "legend")[0]))
 

@@ -68,11 +68,11 @@ def test_without_realtime_live_messages_are_a_rate_limited_subset(tmp_path):
     paper = str(ROOT / "diagrams" / "paper" / "rac_afc_kf_none.yaml")   # ~1 s of steps or more
     client, code, err = watch_run([paper, "--stop-time", "5", "--live",
                                    f"127.0.0.1:{free_port()}", "-o", str(trace), "-q"],
-                                  tmp_path, {"/plant/pose", "/kf/pose"})
+                                  tmp_path, {"/robot/plant/pose", "/controller/kf/pose"})
     assert code == 0, err
     recorded = trace_messages(trace)
-    n_trace = sum(1 for k in recorded if k[0] == "/plant/pose")
-    got = [m for m in client.messages if m[0] == "/plant/pose"]
+    n_trace = sum(1 for k in recorded if k[0] == "/robot/plant/pose")
+    got = [m for m in client.messages if m[0] == "/robot/plant/pose"]
     assert 0 < len(got) < n_trace / 5     # sampled, not every step
     assert all(recorded[(t, ts)] == d for t, ts, d in got)
 
