@@ -138,13 +138,13 @@ def test_allowed_algebraic_loop_and_one_step_delays_as_cosim_explain_reports():
     path = ROOT / "diagrams" / "paper" / "rac_afc_kf_harmonic.yaml"
     root = parse(render(path, engine="grandalf")[0])
     loop = {g.get("data-name") for g in groups(root, "block") if g.get("data-loop") == "allowed"}
-    assert loop == {"motor", "plant", "afc"}
+    assert loop == {"robot.motor", "robot.plant", "controller.afc"}
     model = elaborate(load(path))
     late = {(f"{w.src}.{w.src_port}", f"{w.dst}.{w.dst_port}") for w, _, _ in wire_delays(model)}
     marked = {(g.get("data-src"), g.get("data-dst")) for g in groups(root, "edge")
               if g.get("data-delay")}
     assert marked == late and len(late) >= 3
-    kf_u = next(g for g in groups(root, "edge") if g.get("data-dst") == "kf.u")
+    kf_u = next(g for g in groups(root, "edge") if g.get("data-dst") == "controller.kf.u")
     assert kf_u.get("data-delay") == "delay" and "z\u207b\u00b9" in texts(kf_u)
     assert "allowed" in " ".join(texts(groups(root, "legend")[0]))
 
@@ -195,7 +195,8 @@ def test_blocks_are_grouped_by_the_hierarchy_hook(tmp_path):
     assert group_of("robot.plant") == "robot" and group_of("plant") == ""
     assert group_of("robot.sensors.enc") == "robot.sensors"
     sensors = {"enc", "odo", "lrf", "cam", "meas"}
-    scene = build_scene(ROOT / "diagrams" / "paper" / "rac_afc_kf_none.yaml",
+    flat = ROOT / "tests" / "cosim" / "subsystem" / "flat" / "_rac_afc_kf.yaml"   # flat names
+    scene = build_scene(flat,
                         group=lambda n: "sensors" if n in sensors else "")
     svg = to_svg(paint(scene, layout(scene, "grandalf")))
     root = parse(svg)
@@ -212,7 +213,7 @@ def test_a_hierarchical_diagram_is_drawn_with_one_group_per_subsystem():
     from cosim.draw.paint import paint
     from cosim.draw.scene import build_scene
     from cosim.draw.svg import to_svg
-    scene = build_scene(ROOT / "diagrams" / "paper" / "hierarchical" / "rac_afc_kf_constant.yaml")
+    scene = build_scene(ROOT / "diagrams" / "paper" / "rac_afc_kf_constant.yaml")
     root = parse(to_svg(paint(scene, layout(scene, "grandalf"))))
     by_group = {g.get("data-group"): {b.get("data-name") for b in groups(g, "block")}
                 for g in groups(root, "group")}
