@@ -126,7 +126,7 @@ connections: [ref.y -> g.u]
 def test_paper_rac_matches_interpreted(tmp_path):
     a, b = run_both(str(ROOT / "diagrams/paper/rac_constant.yaml"), tmp_path,
                     ["simulation.stop_time=3.0"])
-    assert len(a["/plant/pose"].t_ns) == 301
+    assert len(a["/robot/plant/pose"].t_ns) == 301
     assert_same(a, b)
 
 
