@@ -13,10 +13,11 @@ from .errors import (BlockError, BuildError, CosimError, DiagramError, FmiCallEr
                      InputError, Location, ParameterError, Problem, RunError, TraceError)
 
 _LAZY = {
-    "check": "api", "load": "api", "loads": "api", "run": "api",
+    "check": "api", "load": "api", "loads": "api", "run": "api", "draw_diagram": "api",
     "DiagramSpec": "diagram", "Model": "model",
     "RunResult": "master", "Simulation": "master", "RunSummary": "runner",
     "Registry": "registry", "default_registry": "registry",
+    "linear_model": "linearize", "LinearModel": "linearize",
 }
 
 
@@ -36,9 +37,9 @@ def __dir__():
 
 __all__ = [
     "__version__",
-    "load", "loads", "check", "run",
+    "load", "loads", "check", "run", "draw_diagram",
     "Simulation", "RunResult", "RunSummary", "DiagramSpec", "Model",
-    "Registry", "default_registry",
+    "Registry", "default_registry", "linear_model", "LinearModel",
     "Block", "Port", "Param", "RunContext", "CONTINUOUS", "BASE", "INHERIT", "REQUIRED",
     "CosimError", "InputError", "DiagramError", "ParameterError", "TraceError", "BuildError",
     "BlockError", "RunError", "FmiCallError", "Location", "Problem",

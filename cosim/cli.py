@@ -33,12 +33,16 @@ PLUGIN_HELP = {
     "fmu": "build and inspect FMUs",
     "report": "run the paper's controller comparison, write tables and figures",
     "plan": "plan a path through a roundabout (no simulation)",
+    "draw": "draw a diagram as a picture (.svg, .png, .html)",
 }
 # One example per command, shown at the end of its --help.
 EXAMPLES = {
     "run": "cosim run diagrams/demo.yaml -o traces/demo.mcap --set parameters.kp=60",
     "validate": "cosim validate diagrams/*.yaml --schedule",
     "explain": "cosim explain diagrams/demo.yaml",
+    "ssp": "cosim ssp export diagrams/fmu/robot_all_fmu.yaml -o robot.ssp",
+    "ssp export": "cosim ssp export diagrams/fmu/robot_all_fmu.yaml -o robot.ssp",
+    "ssp import": "cosim ssp import robot.ssp -o robot.yaml  # then: cosim run robot.ssp",
     "blocks": "cosim blocks transfer_fn",
     "schema": "cosim schema -o diagram.schema.json",
     "examples": "cosim examples my-study && cosim run my-study/diagrams/demo.yaml",
@@ -47,13 +51,15 @@ EXAMPLES = {
     "trace export": "cosim trace export traces/demo.mcap -o demo.csv --topics /plant/y",
     "trace recover": "cosim trace recover traces/killed.mcap",
     "trace layout": "cosim trace layout traces/roundabout_rac_afc_kf.mcap -o layout.json",
-    "compare": "cosim compare a.mcap b.mcap --tolerance 1e-9",
+    "compare": "cosim compare a.mcap ref.csv --map motor.tau[0]=tau[1] --rtol 1e-6",
+    "linearize": "cosim linearize diagrams/demo.yaml --at 2 --inputs plant.u --outputs plant.y",
     "completion": "cosim completion bash > ~/.local/share/bash-completion/completions/cosim",
     "fmu": "cosim fmu build fmus/dc_motor",
     "fmu build": "cosim fmu build fmus/dc_motor -o out/",
     "fmu info": "cosim fmu info fmus/dc_motor",
     "report": "cosim report --cases quick -o reports/quick",
     "plan": "cosim plan --traffic left --png plan.png",
+    "draw": "cosim draw diagrams/demo.yaml -o demo.svg",
 }
 
 
@@ -97,6 +103,7 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
                    help="run every fmu block (isolate: auto) in its own process")
     r.add_argument("--accelerated", action="store_true",
                    help="compile the diagram (simulation.mode: accelerated; needs numba)")
+    _add_live(r)
     r.set_defaults(func=cmd_run)
 
     v = _add(sub, "validate", "check diagrams without running them",
@@ -159,22 +166,84 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     tl.set_defaults(func=cmd_trace_layout)
     t.set_defaults(func=lambda a: _need(t))
 
-    c = _add(sub, "compare", "largest difference per signal between two traces")
+    c = _add(sub, "compare", "compare a trace with another trace or a reference CSV",
+             "Compare a trace with another trace (largest difference per signal) or with a "
+             "reference CSV such as `fmpy simulate` writes (a tube per signal, "
+             "docs/compare.md): exit 0 if all pass, 1 if any fails.")
     c.add_argument("trace_a", help="MCAP trace")
-    c.add_argument("trace_b", help="MCAP trace")
-    c.add_argument("--topics", nargs="+", help="only these topics")
+    c.add_argument("trace_b", help="MCAP trace, or a reference .csv (first column time)")
+    c.add_argument("--topics", nargs="+", help="two traces: only these topics")
     c.add_argument("--tolerance", type=_nonneg_float,
-                   help="exit 1 if any absolute difference exceeds this")
+                   help="two traces: exit 1 if any absolute difference exceeds this")
+    c.add_argument("--map", action="append", default=[], metavar="SIGNAL=COLUMN",
+                   help="CSV: compare recorded SIGNAL (plant.pose.x, motor.tau[0]) with COLUMN")
+    c.add_argument("--rtol", type=_nonneg_float, default=1e-3,
+                   help="CSV: tube half height relative to the reference's range (1e-3)")
+    c.add_argument("--atol", type=_nonneg_float, default=1e-9,
+                   help="CSV: tube half height added in the signal's unit (1e-9)")
+    c.add_argument("--time-tol", type=_nonneg_float, default=0.0,
+                   help="CSV: tube half width in time [s] (0)")
+    c.add_argument("--report", help="CSV: report file (default: TRACE.compare.csv)")
+    c.add_argument("--plot", help="CSV: PNG of the worst signal (default: TRACE.compare.png)")
     c.set_defaults(func=cmd_compare)
+
+    li = _add(sub, "linearize", "linear model (A, B, C, D) of a diagram at a time",
+              "Run a diagram to time T, then compute A, B, C, D by central finite differences "
+              "on the continuous states, the chosen input ports (perturbed where they enter "
+              "their block) and output ports; discrete outputs are held "
+              "(docs/linearisation.md). Prints eigenvalues and DC gains.")
+    li.add_argument("diagram", help="diagram YAML file")
+    li.add_argument("--at", type=_nonneg_float, required=True, help="time T [s]")
+    li.add_argument("--inputs", nargs="+", default=[], metavar="BLOCK.PORT",
+                    help="input ports (u)")
+    li.add_argument("--outputs", nargs="+", default=[], metavar="BLOCK.PORT",
+                    help="output ports (y)")
+    li.add_argument("-o", "--output", help="write A, B, C, D and the names to this .npz")
+    li.add_argument("--rel-step", type=float,
+                    help="perturbation relative to |v| (the default is printed with the result)")
+    li.add_argument("--abs-step", type=float,
+                    help="smallest perturbation (the default is printed with the result)")
+    _add_set(li)
+    _add_no_modules(li)
+    li.set_defaults(func=cmd_linearize)
 
     k = _add(sub, "completion", "print a shell completion script (bash, zsh, tcsh)",
              "Print a shell completion script for cosim, generated from this parser (shtab).")
     k.add_argument("shell", choices=("bash", "zsh", "tcsh"), help="the shell")
     k.set_defaults(func=cmd_completion)
 
+    from .ssp.cli import register as register_ssp
+    register_ssp(sub, _add)
+
     _register_plugins(sub, plugins)
     _polish(p, type(sub))
     return p
+
+
+def _add_live(p) -> None:
+    from .live.options import DEFAULT, LIVE_RATE, parse_address
+
+    def address(text: str):
+        try:
+            return parse_address(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    p.add_argument("--live", nargs="?", const=parse_address(DEFAULT), type=address,
+                   metavar="HOST:PORT",
+                   help=f"serve the run over the Foxglove WebSocket protocol while it runs "
+                        f"(default {DEFAULT}; localhost unless a host is given); without "
+                        f"--realtime at most {LIVE_RATE:g} messages per second per channel "
+                        f"are sent, the trace keeps every one (docs/foxglove.md)")
+    p.add_argument("--realtime", nargs="?", const=1.0, type=_positive_float, metavar="FACTOR",
+                   help="pace the run to wall time, FACTOR x real time (default 1); with "
+                        "--live every recorded step is sent")
+
+
+def _positive_float(text: str) -> float:
+    v = _nonneg_float(text)
+    if v == 0:
+        raise argparse.ArgumentTypeError("must be > 0")
+    return v
 
 
 def _add_no_modules(p) -> None:
@@ -249,6 +318,9 @@ def _load_model(path: str, overrides: list[str], stop_time: float | None = None,
                 no_modules: bool = False):
     from .diagram import load
     from .elaborate import elaborate
+    if str(path).endswith(".ssp"):   # an SSP package: imported into a temporary folder
+        from .ssp.importer import diagram_for_run
+        path = str(diagram_for_run(path))
     spec = load(path, _sets(overrides, stop_time))
     spec.allow_modules = not no_modules
     return elaborate(spec)
@@ -276,7 +348,8 @@ def cmd_run(args) -> int:
     show = not args.quiet and sys.stderr.isatty()
     summary = run_diagram(model, out, progress=show, handle_signals=True,
                           argv=["cosim", *getattr(args, "argv", [])],
-                          overrides=_sets(args.set, args.stop_time))
+                          overrides=_sets(args.set, args.stop_time), live=args.live,
+                          realtime=args.realtime)
     if not args.quiet:
         for w in summary.result.warnings:
             print(f"cosim: warning: {w}", file=sys.stderr)
@@ -430,12 +503,50 @@ def cmd_trace_recover(args) -> int:
 
 
 def cmd_compare(args) -> int:
+    if args.trace_b.lower().endswith(".csv"):
+        return _compare_csv(args)
+    if args.map:
+        raise InputError("--map pairs a trace's signals with a reference CSV's columns; "
+                         f"{args.trace_b} is not a .csv file")
     from .recording.compare import compare, format_diffs
     diffs = compare(args.trace_a, args.trace_b, args.topics)
     print(format_diffs(diffs, args.tolerance))
     if args.tolerance is not None and any(d.max_abs > args.tolerance for d in diffs):
         return EXIT_FAILED
     return EXIT_OK
+
+
+def cmd_linearize(args) -> int:
+    from .linearize import linearize
+    steps = {k: v for k, v in (("rel_step", args.rel_step), ("abs_step", args.abs_step))
+             if v is not None}
+    model = _load_model(args.diagram, args.set, no_modules=args.no_modules)
+    lin = linearize(model, args.at, args.inputs, args.outputs, **steps)
+    print(lin.text())
+    if args.output:
+        lin.save(args.output)
+        print(f"wrote {args.output} (A, B, C, D, t, states, inputs, outputs)")
+    return EXIT_OK
+
+
+def _compare_csv(args) -> int:
+    from .recording import compare_csv as cc
+    if args.topics or args.tolerance is not None:
+        raise InputError("--topics and --tolerance compare two traces; against a CSV use "
+                         "--map, --rtol, --atol, --time-tol")
+    verdicts, curves = cc.compare_csv(args.trace_a, args.trace_b, args.map, args.rtol,
+                                      args.atol, args.time_tol)
+    report, plot = cc.default_outputs(args.trace_a)
+    report, plot = Path(args.report or report), Path(args.plot or plot)
+    print(cc.format_verdicts(verdicts))
+    cc.write_report(verdicts, report)
+    worst = cc.worst(verdicts)
+    try:
+        cc.plot_worst(worst, curves[worst.signal], plot)
+        print(f"wrote {report} and {plot} ({worst.signal})")
+    except ImportError as exc:
+        print(f"wrote {report}; no plot: {_missing_extra(exc) or exc}", file=sys.stderr)
+    return EXIT_OK if all(v.passed for v in verdicts) else EXIT_FAILED
 
 
 # -- entry point ------------------------------------------------------------------------
@@ -497,7 +608,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 # -- issue 10: optional extras, lazy plugins ----------------------------------------------
-EXTRAS = {"matplotlib": "report", "dask": "dask", "distributed": "dask", "PIL": "report"}
+EXTRAS = {"matplotlib": "report", "dask": "dask", "distributed": "dask", "PIL": "report",
+          "control": "control", "foxglove": "live"}
 """Top-level module -> the extra of wmr-cosim that installs it."""
 
 

@@ -134,7 +134,8 @@ class Simulation:
             ctx = make_context(self.h, self.h * node.period, stop, sim.seed, node.name,
                                log=self._log(node.name), publish=self._publish(node.name),
                                stop=self._stopper(node.name),
-                               extra={"fmu_isolation": sim.fmu_isolation})
+                               extra={"fmu_isolation": sim.fmu_isolation,
+                                      "fmu_limits": sim.fmu_limits})
             try:
                 node.block.initialize(ctx)
             except CosimError:
@@ -230,6 +231,28 @@ class Simulation:
         done = min(k, self.n_steps + 1)
         return RunResult(done, max(0, done - 1) * self.h, completed, reason,
                          time.perf_counter() - t0, list(self.warnings), stats)
+
+    # -- stepping from outside (a host such as an exported FMU, or cosim.linearize) -------
+    def start(self) -> None:
+        """Initialize and build the step loop, for :meth:`steps` instead of :meth:`run`."""
+        self.initialize()
+        self._run_steps = self._compile() if self._generated else self._run_chunk
+
+    def steps(self, k0: int, k1: int, last: int) -> None:
+        """Major steps ``k0`` .. ``k1 - 1``; step ``last`` computes outputs only (no update,
+        no integration), as the run's final step does."""
+        self._run_steps(k0, k1, last)
+
+    def run_to(self, k: int) -> None:
+        """Initialize and run the interpreted steps 0..k: the outputs at t = k h computed,
+        the states at t = k h, the blocks left initialized (for tools that then evaluate the
+        diagram there, as :mod:`cosim.linearize` does); :meth:`terminate` when done."""
+        self.initialize()
+        self._run_chunk(0, k + 1, k)
+
+    def terminate(self) -> None:
+        """Terminate every block (after :meth:`start` or :meth:`run_to`)."""
+        self._terminate()
 
     def _final_step(self, exc: StopRun) -> int:
         """After ctx.stop(reason, t_end): the outputs at t_end (redone if the stop came in

@@ -21,7 +21,7 @@ import numpy as np
 
 import cosim
 
-from .cases import Case, StepRun
+from .cases import Case
 from .results import CaseResult, result_from_trace
 
 
@@ -65,11 +65,6 @@ def _failed(job: Job, message: str, wall: float) -> CaseResult:
 def case_jobs(cases: Sequence[Case], trace_dir: Path, stop_time: float | None) -> list[Job]:
     return [Job(c.name, c, str(c.diagram()), str(trace_dir / f"{c.name}.mcap"), stop_time)
             for c in cases]
-
-
-def step_jobs(runs: Sequence[StepRun], trace_dir: Path, stop_time: float) -> list[Job]:
-    return [Job(r.name, r.case, str(r.case.diagram()), str(trace_dir / "steps" / f"{r.name}.mcap"),
-                stop_time, r.step) for r in runs]
 
 
 def _cost(job: Job) -> float:

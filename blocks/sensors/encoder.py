@@ -69,8 +69,8 @@ class Encoder(Block):
 def measure(p, z, angle, i):
     """Wheel angle i + bias + noise of this sample, quantised to whole pulses."""
     a = angle[i] + noise_at(p, 4, z[0], i)
-    if p[1] != 0.0:
-        a = math.floor(a * p[2] + _EDGE_TOL) * p[1]
+    if p[1] != 0.0 and math.isfinite(a):   # NaN/Inf (the plant diverged) is passed on
+        a = math.floor(a * p[2] + _EDGE_TOL) * p[1]   # for the engine's NaN check
     return a
 
 

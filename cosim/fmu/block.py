@@ -9,7 +9,7 @@ from pathlib import Path
 from ..diagram import resolve_relative
 from ..block import BASE, CONTINUOUS, RESERVED_NAMES, REQUIRED, Block, Param
 from ..errors import BlockError, DiagramError, ParameterError, Problem
-from . import unpack
+from . import limits, unpack
 from .api import FmiCallError, FmiInstance
 from .events import ModelExchangeEvents
 from .build import BuildError, ensure_built, is_source_folder
@@ -88,6 +88,13 @@ class FmuBlock(ModelExchangeEvents, Block):
         Param("timeout", kind="float", default=0.0, unit="s", low=0.0,
               doc="wall seconds per FMI call before the run fails (0 = none); implies "
                   "isolate: process"),
+        Param("spin", kind="float", default=5e-5, unit="s", low=0.0,
+              doc="isolate: process: how long each side spins on the shared-memory counter "
+                  "before a blocking wait (0 = block at once)"),
+        Param("limits", kind="choice", default="auto", choices=("auto", *limits.MODES),
+              doc="inputs and start values outside the model description's min/max: warn "
+                  "(once per element), fail, off; auto = the diagram's simulation.fmu_limits, "
+                  "else warn"),
         Param("set_mode", kind="choice", default="multi", choices=("multi", "per_variable"),
               doc="multi = one fmiSet call per type; per_variable = one value reference "
                   "per call (for FMUs that mishandle multi-value calls)"),
@@ -118,6 +125,11 @@ class FmuBlock(ModelExchangeEvents, Block):
         starts = resolve_starts(spec, self.start)
         self._starts = [(v, vals) for v, vals in starts if v.causality != "input"]
         self._input_starts = [(v, vals) for v, vals in starts if v.causality == "input"]
+        self._start_problems = limits.start_problems(spec.label, starts)
+        for hard, msg in self._start_problems:
+            if hard or self.limits == "fail":
+                raise ParameterError(msg, "start", hint="use one of the enumeration's items"
+                                     if hard else "set a value inside the range, or limits: warn")
         self._inputs = tuple(m.port() for m in ins)
         self._outputs = tuple(m.port() for m in outs)
         if spec.kind == "cs":
@@ -126,6 +138,11 @@ class FmuBlock(ModelExchangeEvents, Block):
         else:
             self.sample_time = CONTINUOUS
             self.n_states = int(spec.md.numberOfContinuousStates)
+
+    @property
+    def fmi(self) -> tuple[str, str]:
+        """(kind, FMI version) of the checked FMU, e.g. ``("cs", "2.0")`` (for pictures)."""
+        return self._spec.kind, str(self._spec.md.fmiVersion)
 
     def _fmu_file(self) -> Path:
         path = resolve_path(self.path)
@@ -156,6 +173,20 @@ class FmuBlock(ModelExchangeEvents, Block):
             names += [state.name] if n == 1 else [f"{state.name}[{k + 1}]" for k in range(n)]
         return names
 
+    def structure(self) -> dict:
+        """What an exporter needs (SSP): the .fmu file, its kind, each port's FMU variables
+        in element order as (name, type) and the start values set (name, type, value)."""
+        ports = {m.name: [(v.name, v.type) for v in m.variables]
+                 for m in self._in_maps + self._out_maps}
+        arrays = [m.name for m in self._in_maps + self._out_maps if m.size != len(m.variables)]
+        starts = [(v.name, v.type, vals[0] if len(vals) == 1 else list(vals))
+                  for v, vals in self._starts + self._input_starts]
+        params = [(v.name, v.type) for v in self._spec.md.modelVariables
+                  if v.causality == "parameter"]
+        return {"file": self._spec.path, "kind": self._spec.kind, "ports": ports,
+                "inputs": [m.name for m in self._in_maps], "arrays": arrays,
+                "starts": starts, "parameters": params}
+
     def hint_for_port(self, name: str, want_input: bool) -> str | None:
         """Help text when a diagram uses a port this FMU block does not have.
 
@@ -183,6 +214,7 @@ class FmuBlock(ModelExchangeEvents, Block):
         if self._isolated(ctx):
             self._start_host(ctx)
             return
+        self._check_starts(ctx)
         given = getattr(self, "_given_unzip", None)
         try:
             self._unzip = Path(given) if given else unpack.acquire(
@@ -215,6 +247,18 @@ class FmuBlock(ModelExchangeEvents, Block):
             self.terminate()
             raise
 
+    def _check_starts(self, ctx) -> None:
+        mode = self.limits if self.limits != "auto" else \
+            (ctx.extra or {}).get("fmu_limits") or "warn"
+        self._limit_mode = mode
+        self._lim = ()
+        for _, msg in self._start_problems:      # the hard ones failed in check()
+            if mode == "fail":
+                raise DiagramError(Problem(msg, block=self.name, hint="set a value inside "
+                                           "the range, or simulation.fmu_limits: warn"))
+            if mode == "warn":
+                ctx.warn(msg)
+
     def _initial_inputs(self) -> list:
         """(variable, values) of the inputs whose elements are all driven (not NaN, see
         ports.UNDRIVEN) and valid for their type: the drivers' outputs at t0."""
@@ -227,6 +271,10 @@ class FmuBlock(ModelExchangeEvents, Block):
                 vals = list(lst[off:off + n]) if lst is not None else []
                 off += n
                 if len(vals) == n and all(x == x for x in vals):
+                    b = limits.bounds(v)
+                    if b is not None and not all(limits.inside(x, *b) for x in vals) and \
+                            (b[2] is not None or self._limit_mode == "fail"):
+                        continue                 # reported at the first evaluation
                     try:
                         out.append((v, [conv(x) for x in vals]))
                     except OutOfRange:
@@ -247,7 +295,7 @@ class FmuBlock(ModelExchangeEvents, Block):
         spec = self._spec
         self._unzip = unpack.acquire(spec.path, private=True)
         try:
-            host = self._host = Host(self, ctx, self._unzip, self.timeout)
+            host = self._host = Host(self, ctx, self._unzip, self.timeout, self.spin)
         except BaseException:
             self.terminate()
             raise
@@ -349,6 +397,9 @@ class FmuBlock(ModelExchangeEvents, Block):
             if idle:
                 self._undriven[m.name] = idle
             driven[m.name] = [k not in idle for k in range(m.size)]
+        self._lim = limits.input_entries(self._in_maps, {m.name: getattr(self, m.name)
+                                                         for m in self._in_maps},
+                                         driven, self._limit_mode)
         per = self.set_mode == "per_variable"
         ins = [m for m in self._in_maps if any(driven[m.name])]
         if not self._me:
@@ -441,6 +492,20 @@ class FmuBlock(ModelExchangeEvents, Block):
             if st > 1:
                 raise self._fail(name, st, t, args)
 
+    def _check_limits(self, t: float) -> None:
+        """The bounded driven input elements (precomputed in _bind_inputs) against min/max."""
+        for e in self._lim:
+            x = e[0][e[1]]
+            if not e[2] <= x <= e[3] or e[4] is not None and round(x) not in e[4]:
+                self._limit_hit(e, t)
+
+    def _limit_hit(self, e: tuple, t: float) -> None:
+        msg = limits.input_message(self._label, e, t)
+        if e[5] or self._limit_mode == "fail":
+            raise BlockError(msg, port=e[6].name)
+        self._ctx.warn(msg + " (warned once per element)")
+        self._lim = tuple(x for x in self._lim if x is not e)
+
     def _range_error(self, e: OutOfRange, lst: list, k: int, t: float) -> BlockError:
         port = next((m for m in self._in_maps if getattr(self, m.name) is lst), None)
         where = f"input '{port.name}'" if port else "an input"
@@ -472,6 +537,8 @@ class FmuBlock(ModelExchangeEvents, Block):
             if not self._me:
                 self._pull(t)
             return
+        if self._lim:
+            self._check_limits(t)
         if self._me:
             if self._is_major(t):
                 self._me_major(t)                # events of the step and at t (events.py)
@@ -504,6 +571,8 @@ class FmuBlock(ModelExchangeEvents, Block):
             return
         for lst, seen in self._nft:
             if lst != seen:
+                if self._lim:
+                    self._check_limits(t)
                 self._push(self._push_out, t)
                 break
         self._tv.value = t

@@ -6,14 +6,17 @@ extends and the files its blocks name (FMUs, maps) to a worker on another machin
 worker writes it once into a temporary folder, keeping the relative layout, and runs the
 diagram from there. FMUs (files, or the FMU built from an FMU source folder) are unpacked
 once per worker process and stay unpacked for its later runs (the worker holds a reference
-to the unpacked folder); each run still loads the FMU's binary and instantiates a fresh
-component, because a run is a fresh ``cosim.run``.
+to the unpacked folder). Its runs reuse FMU instances
+(``cosim.fmu.api.reusing``): an FMU's binary is loaded and instantiated once per worker,
+and between runs the component is reset (fmiReset) instead of freed.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import os
+import shutil
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -58,10 +61,10 @@ class Outcome:
 
 
 def input_files(diagram_path: str) -> list[Path]:
-    """The diagram, every file it extends, and every existing file a block parameter names
-    (relative to the diagram's folders): what a remote worker needs."""
+    """The diagram, every file it extends, its ``modules:`` files, and every existing file a
+    block parameter names (relative to the diagram's folders): what a remote worker needs."""
     spec = cosim.load(diagram_path)
-    files = [Path(f) for f in spec.texts]
+    files = [Path(f) for f in spec.texts] + [m.path for m in spec.modules if m.path]
     folders = list(dict.fromkeys(Path(f).parent for f in spec.texts))
     for bs in spec.blocks.values():
         for value in bs.params.values():
@@ -140,6 +143,14 @@ def _keep_fmus_unpacked(spec) -> None:
                     continue
 
 
+def _fmu_reuse():
+    try:
+        from cosim.fmu.api import reusing
+    except ImportError:               # no fmpy: no FMU can run anyway
+        return contextlib.nullcontext()
+    return reusing()
+
+
 def _line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
@@ -158,11 +169,13 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
             trace = task.trace
             Path(trace).parent.mkdir(parents=True, exist_ok=True)
         else:
-            fd, tmp = tempfile.mkstemp(prefix="cosim-sweep-", suffix=".mcap")
-            os.close(fd)
-            trace = tmp
+            # a fresh folder, not a pre-created file: the engine then writes the trace in
+            # place (no .partial/.failed siblings left behind, no temp path in the error)
+            tmp = tempfile.mkdtemp(prefix="cosim-sweep-")
+            trace = os.path.join(tmp, "run.mcap")
         try:
-            summary = cosim.run(spec, trace=trace, writer="inline")
+            with _fmu_reuse():
+                summary = cosim.run(spec, trace=trace, writer="inline")
             if not summary.result.completed:
                 out.status, out.error = "incomplete", f"stopped at t = {summary.result.t_end:g} s"
         except cosim.RunError as exc:
@@ -177,10 +190,7 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
         out.status, out.error = "error", f"{type(exc).__name__}: {_line(exc)}"
     finally:
         if tmp:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
+            shutil.rmtree(tmp, ignore_errors=True)
     if out.status != "ok":
         out.metrics = {m.name: math.nan for m in task.metrics}
     out.wall = time.perf_counter() - t0

@@ -65,6 +65,23 @@ def test_resume_runs_only_missing_rows(tmp_path):
     assert _table(read_rows(out / "results.csv")) == _table(rows) == _table(full.rows)
 
 
+def test_a_list_of_diagrams_is_the_outermost_axis(tmp_path, capsys):
+    p = _sweep(tmp_path, "diagram: [noise.yaml, twice.yaml]\ngrid: {ref.value: [[1.0], [3.0]]}\n"
+               "metrics: {peak: max(ref.y)}\n")
+    (tmp_path / "twice.yaml").write_text("extends: noise.yaml\nparameters: {k: 4.0}\n")
+    res = run_sweep(p, tmp_path / "out", workers=2)
+    assert [(r["diagram"], r["ref.value"], r["peak"], r["seed"]) for r in res.rows] == [
+        ("noise.yaml", "[1.0]", "1.0", "3"), ("noise.yaml", "[3.0]", "3.0", "3"),
+        ("twice.yaml", "[1.0]", "1.0", "3"), ("twice.yaml", "[3.0]", "3.0", "3")]
+    assert [g["values"]["diagram"] for g in res.groups] == ["noise.yaml"] * 2 + ["twice.yaml"] * 2
+    assert main(["sweep", str(p), "--dry-run"]) == 0
+    assert "run00002  " + str(tmp_path / "twice.yaml") in capsys.readouterr().out
+    bad = _sweep(tmp_path, "diagram: [noise.yaml, nosuch.yaml]\nmetrics: {m: max(ref.y)}\n")
+    assert main(["sweep", str(bad), "--dry-run"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "s.yaml:1:23" in err[0] and "'nosuch.yaml' not found" in err[0]
+
+
 def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path):
     with pytest.raises(DiagramError):      # the first value is checked; make it the 2nd
         run_sweep(_sweep(tmp_path, BODY + "grid: {noise.std: [[-1.0]]}\nmetrics: {m: max(gain.y)}\n"),
@@ -74,6 +91,22 @@ def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path):
     res = run_sweep(p, tmp_path / "out", workers=1)
     assert [r["status"] for r in res.rows] == ["ok", "error"]
     assert "std" in res.rows[1]["error"] and res.rows[1]["m"] == "nan"
+
+
+def test_a_diverged_run_row_names_no_temporary_file(tmp_path, monkeypatch):
+    """A run that fails (RunError) has the same row with 1 and 2 workers, and its temporary
+    trace leaves nothing behind."""
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    monkeypatch.setattr("tempfile.tempdir", str(scratch))
+    p = _sweep(tmp_path, BODY + "set: {ref.value: [1.0e10]}\ngrid: {gain.k: [1.0, 1.0e308]}\n"
+               "metrics: {m: max(gain.y)}\n")
+    a = run_sweep(p, tmp_path / "a", workers=1)
+    b = run_sweep(p, tmp_path / "b", workers=2)
+    assert [r["status"] for r in a.rows] == ["ok", "failed"]
+    assert "Inf" in a.rows[1]["error"] and "mcap" not in a.rows[1]["error"]
+    assert _table(a.rows) == _table(b.rows)
+    assert list(scratch.iterdir()) == []
 
 
 def test_dry_run_and_samples_are_deterministic(tmp_path, capsys):
@@ -159,7 +192,7 @@ def test_shipped_sweeps_validate():
     for p in sorted((ROOT / "diagrams" / "sweeps").glob("*.yaml")):
         jsonschema.validate(yaml.safe_load(p.read_text()), sweep_schema())
         from cosim.sweep import prepare
-        spec, runs = prepare(p)
+        spec, runs, _ = prepare(p)
         assert runs and spec.metrics
 
 
@@ -203,14 +236,53 @@ def test_ctrl_c_keeps_finished_rows_and_resume_completes(tmp_path):
     assert [int(r["run"]) for r in read_rows(table)] == list(range(n))
 
 
-def test_a_worker_killed_mid_run_is_reported_and_the_sweep_finishes(tmp_path, capsys):
+def _killer(tmp_path: Path, n: int) -> Path:
+    """A sweep of the killer diagram whose run 2 SIGKILLs its worker."""
     p = tmp_path / "k.yaml"
     p.write_text(f"diagram: {DATA / 'killer.yaml'}\n"
-                 "grid: {kill.kill: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]}\n"
+                 f"grid: {{kill.kill: {[float(k) for k in range(1, n + 1)]}}}\n"
                  "metrics: {peak: max(gain.y)}\n", encoding="utf-8")
+    return p
+
+
+def test_a_worker_killed_mid_run_is_reported_and_the_sweep_finishes(tmp_path, capsys):
+    p = _killer(tmp_path, 6)
     assert main(["sweep", str(p), "--workers", "2", "-q", "-o", str(tmp_path / "out")]) == 1
     rows = read_rows(tmp_path / "out" / "results.csv")
     assert [r["status"] for r in rows] == ["ok", "ok", "died", "ok", "ok", "ok"]
     assert "worker process died" in rows[2]["error"] and rows[2]["peak"] == "nan"
+    assert [r["seed"] for r in rows] == ["3"] * 6          # the diagram's, known from the plan
     assert all(r["peak"] == "2.0" for i, r in enumerate(rows) if i != 2)
     assert "run 2 died" in capsys.readouterr().err
+
+
+def test_dask_killed_worker_is_reported_and_the_sweep_finishes(tmp_path):
+    """Dask's own path: the run SIGKILLs each worker that takes it (the nanny restarts it)
+    until Dask gives up with KilledWorker; its row says died, the others complete."""
+    pytest.importorskip("distributed")
+    p = _killer(tmp_path, 4)
+    res = run_sweep(p, tmp_path / "out", workers=2, scheduler="local")
+    rows = read_rows(tmp_path / "out" / "results.csv")
+    assert [r["status"] for r in rows] == ["ok", "ok", "died", "ok"] == \
+        [r["status"] for r in res.rows]
+    assert "worker process died" in rows[2]["error"] and rows[2]["peak"] == "nan"
+    assert [r["seed"] for r in rows] == ["3"] * 4
+    assert all(r["peak"] == "2.0" for i, r in enumerate(rows) if i != 2)
+    local = run_sweep(p, tmp_path / "local", workers=2)
+    assert _table(local.rows) == _table(rows)          # the same table as the local pool
+
+
+def test_an_fmu_diagram_travels_to_dask_workers(tmp_path):
+    """The FMU diagram (an FMU source folder beside it, built on the worker from the
+    bundle) gives on a LocalCluster the table of the local pool."""
+    pytest.importorskip("distributed")
+    p = tmp_path / "f.yaml"
+    p.write_text(f"diagram: {ROOT / 'diagrams' / 'fmu' / 'rac_afc_harmonic_motor_fmu.yaml'}\n"
+                 "set: {simulation.stop_time: 0.1}\ngrid: {simulation.step: [0.001, 0.0005]}\n"
+                 "metrics: {m: 'max(abs(ref.pose[0] - plant.pose[0]))'}\n", encoding="utf-8")
+    dask = run_sweep(p, tmp_path / "d", workers=2, scheduler="local")
+    local = run_sweep(p, tmp_path / "l", workers=2)
+    assert [r["status"] for r in dask.rows] == ["ok", "ok"], dask.rows
+    assert _table(dask.rows) == _table(local.rows)
+    m = [float(r["m"]) for r in dask.rows]
+    assert 0 < m[1] < m[0]                   # the error shrinks with the step
