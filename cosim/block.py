@@ -298,6 +298,7 @@ class Block:
     sample_time: ClassVar[float] = CONTINUOUS
     n_states: ClassVar[int | str] = 0
     kernel: ClassVar[Kernel | None] = None
+    state_attrs: ClassVar[tuple[str, ...]] = ()   # what a checkpoint saves (cosim.state)
 
     def __init_subclass__(cls, **kw):
         super().__init_subclass__(**kw)

@@ -98,6 +98,7 @@ def build_parser(plugins: str | bool = True) -> argparse.ArgumentParser:
     r.add_argument("--stop-time", type=_nonneg_float, help="override simulation.stop_time [s]")
     r.add_argument("--no-record", action="store_true", help="run without writing a trace")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    _add_checkpoint(r)
     _add_no_modules(r)
     r.add_argument("--isolate-fmus", action="store_true",
                    help="run every fmu block (isolate: auto) in its own process")
@@ -334,6 +335,27 @@ def _sets(overrides: list[str], stop_time: float | None) -> list[str]:
     return sets
 
 
+def _add_checkpoint(p) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--checkpoint-every", type=_positive_float, metavar="SECONDS",
+                   help="write a checkpoint every SECONDS of simulated time into "
+                        "<trace>.checkpoints/ (docs/checkpoints.md)")
+    g.add_argument("--resume", metavar="CHECKPOINT",
+                   help="continue the run that wrote CHECKPOINT (same diagram and --set); "
+                        "the trace starts at the checkpoint")
+    g.add_argument("--from", dest="start_from", metavar="CHECKPOINT",
+                   help="start a new run (other --set allowed) from CHECKPOINT's state")
+
+
+def _checkpointing(args, out: str | None):
+    every, start = args.checkpoint_every, args.resume or args.start_from
+    if not every and not start:
+        return None
+    from .checkpoint import Checkpointing
+    folder = str(Path(out).with_suffix(".checkpoints")) if out else "checkpoints"
+    return Checkpointing(every or 0.0, folder, start, resume=bool(args.resume))
+
+
 def cmd_run(args) -> int:
     from .runner import run_diagram
     if args.isolate_fmus:   # the same as the diagram's simulation.fmu_isolation: process
@@ -349,7 +371,7 @@ def cmd_run(args) -> int:
     summary = run_diagram(model, out, progress=show, handle_signals=True,
                           argv=["cosim", *getattr(args, "argv", [])],
                           overrides=_sets(args.set, args.stop_time), live=args.live,
-                          realtime=args.realtime)
+                          realtime=args.realtime, checkpoint=_checkpointing(args, out))
     if not args.quiet:
         for w in summary.result.warnings:
             print(f"cosim: warning: {w}", file=sys.stderr)

@@ -50,6 +50,13 @@ class LoopSolver:
             flat = "b0[:]"  # a copy, never the live buffer
         self._flatten = eval(f"lambda: {flat}", env)  # noqa: S307 - list concatenation
 
+    def get_state(self):
+        """What carries from one step to the next: the chord Jacobian's inverse (or None)."""
+        return self._jinv
+
+    def set_state(self, jinv) -> None:
+        self._jinv = None if jinv is None else [list(map(float, r)) for r in jinv]
+
     # -- the per-step entry ---------------------------------------------------------------
     def __call__(self, t: float) -> None:
         z = self._flatten()

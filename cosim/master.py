@@ -76,6 +76,9 @@ class Simulation:
         self._run_steps = None
         self._check = _finite_check(self.schedule)
         self._stepper = None
+        self.contexts: dict = {}     # block name -> its RunContext (for cosim.state)
+        self.restore = None          # (sim) -> first step, applied after initialize
+        self.boundary = None         # (every_steps, (k) -> None) between steps (checkpoints)
 
     def buffer(self, block: str, port: str) -> list:
         """The list an output port writes into (for recorders and probes)."""
@@ -136,6 +139,7 @@ class Simulation:
                                stop=self._stopper(node.name),
                                extra={"fmu_isolation": sim.fmu_isolation,
                                       "fmu_limits": sim.fmu_limits})
+            self.contexts[node.name] = ctx
             try:
                 node.block.initialize(ctx)
             except CosimError:
@@ -202,13 +206,20 @@ class Simulation:
         try:
             self.initialize()
             self._run_steps = self._compile() if self._generated else self._run_chunk
+            if self.restore is not None:
+                k = self._now[0] = self.restore(self)
             last = self.n_steps
+            every, at_boundary = self.boundary or (0, None)
             while k <= last:
                 k1 = min(k + CHUNK_STEPS, last + 1)
+                if every:
+                    k1 = min(k1, (k // every + 1) * every)
                 self._run_steps(k, k1, last)
                 if progress is not None:
                     progress(k1 - k)
                 k = k1
+                if at_boundary is not None and k % every == 0 and k <= last:
+                    at_boundary(k)
                 if self._stop and k <= last:
                     reason, completed = "stopped on request", False
                     break

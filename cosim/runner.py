@@ -56,7 +56,8 @@ def record_every(model: Model) -> int:
 def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
                 handle_signals: bool = False, process: bool = True,
                 argv: list[str] | None = None, overrides: list[str] | None = None,
-                live: tuple[str, int] | None = None, realtime: float | None = None) -> RunSummary:
+                live: tuple[str, int] | None = None, realtime: float | None = None,
+                checkpoint=None) -> RunSummary:
     """Run ``model``, recording to ``trace_path`` (None: no trace).
 
     ``argv``: the command line (the CLI passes it; the trace's metadata keeps it);
@@ -67,9 +68,12 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     ``NAME.failed.mcap`` / ``NAME.stopped.mcap`` and the old trace is left untouched.
     ``live``: (host, port) of a Foxglove WebSocket server streaming the run
     (:mod:`cosim.live`); ``realtime``: pace the run at this multiple of wall time.
+    ``checkpoint``: a :class:`cosim.checkpoint.Checkpointing` (write, resume, start from).
     """
     every = record_every(model)
     sim = make_simulation(model, every)
+    if checkpoint is not None:
+        checkpoint.attach(model, sim)
     session = None
     if live is not None or realtime is not None:   # binds the port now: a busy one is bad input
         from .live.session import LiveSession

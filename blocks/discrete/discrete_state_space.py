@@ -16,6 +16,7 @@ class DiscreteStateSpace(LinearSystem, Block):
     type_name = "discrete_state_space"
     inputs, outputs, params = STATE_SPACE_PORTS_AND_PARAMS
     sample_time = BASE
+    state_attrs = ("_state",)
 
     def check(self) -> None:
         n, D = check_state_space(self.A, self.B, self.C, self.D)

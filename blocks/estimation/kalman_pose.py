@@ -95,6 +95,8 @@ class KalmanPose(Block):
               doc="raise if a (scaled) variance exceeds this: the filter diverges"),
     )
     sample_time = BASE
+    state_attrs = ("kf.x", "kf.P", "kf.Q", "kf.R", "_w", "_r", "_q", "steps", "_est", "_var",
+                   "_rest")   # filterpy's filter in the interpreted mode
 
     def check(self) -> None:
         if not all(r > 0.0 for r in self.R):

@@ -35,6 +35,7 @@ class TorqueFromCurrent(Block):
               doc="accel_window of the encoder whose eq 30 this torque is matched to"),
     )
     sample_time = BASE
+    state_attrs = ("_hist", "_head", "_filled")
 
     def check(self) -> None:
         if not self.kt > 0.0:

@@ -20,6 +20,7 @@ class WhiteNoise(Block):
               doc="mean per element (one value: used for all)"),
     )
     sample_time = BASE
+    state_attrs = ("_next",)
 
     def check(self) -> None:
         if len(self.mean) not in (1, len(self.std)):
