@@ -409,6 +409,40 @@ class FmiInstance:
         _sinks.pop(self._env, None)
 
 
+    # ---- FMU state (checkpoints, cosim.state) ------------------------------------------
+    def state_refusal(self) -> str | None:
+        """Why this FMU's state cannot be saved to a file (None: it can)."""
+        return state_refusal(self.spec)
+
+    def save_state(self) -> bytes:
+        """Get{FMUstate} then serialize it: the FMU's complete state as bytes."""
+        p, w = self.p, "FMUState" if self.fmi3 else "FMUstate"
+        cv, s, n = ctypes.c_void_p(self.c), ctypes.c_void_p(), ctypes.c_size_t()
+        self._state_call(f"{p}Get{w}", cv, byref(s))
+        try:
+            self._state_call(f"{p}Serialized{w}Size", cv, s, byref(n))
+            buf = ctypes.create_string_buffer(n.value)
+            self._state_call(f"{p}Serialize{w}", cv, s, buf, n)
+        finally:
+            self.raw(f"{p}Free{w}")(cv, byref(s))
+        return buf.raw
+
+    def load_state(self, data: bytes) -> None:
+        """Deserialize ``data`` (from :meth:`save_state`) and set it as the FMU's state."""
+        p, w = self.p, "FMUState" if self.fmi3 else "FMUstate"
+        cv, s = ctypes.c_void_p(self.c), ctypes.c_void_p()
+        self._state_call(f"{p}{'Deserialize' if self.fmi3 else 'DeSerialize'}{w}", cv,
+                         ctypes.c_char_p(bytes(data)), ctypes.c_size_t(len(data)), byref(s))
+        try:
+            self._state_call(f"{p}Set{w}", cv, s)
+        finally:
+            self.raw(f"{p}Free{w}")(cv, byref(s))
+
+    def _state_call(self, name: str, *args) -> None:
+        status = self.raw(name)(*args)
+        if status > 1:
+            raise self.error(name, status)
+
     def _park(self, c) -> bool:
         """With reuse on: fmiReset a cleanly terminated component and park it (True)."""
         if not _reuse or self.state != "ok" or not self.initialized or \
@@ -422,6 +456,17 @@ class FmiInstance:
         self._keep = []
         self._parked_now = True
         return True
+
+
+def state_refusal(spec: FmuSpec) -> str | None:
+    """Why an FMU's state cannot go into a checkpoint file (None: it can)."""
+    iface = spec.interface
+    missing = [a for a in ("canGetAndSetFMUstate", "canSerializeFMUstate")
+               if not getattr(iface, a, False)]
+    if not missing:
+        return None
+    names = [a.replace("FMUstate", "FMUState") for a in missing] if spec.fmi3 else missing
+    return f"{spec.label} does not declare {' and '.join(names)} (its state cannot be saved)"
 
 
 def _text(value) -> str:

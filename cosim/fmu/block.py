@@ -8,9 +8,9 @@ from pathlib import Path
 
 from ..diagram import resolve_relative
 from ..block import BASE, CONTINUOUS, RESERVED_NAMES, REQUIRED, Block, Param
-from ..errors import BlockError, DiagramError, ParameterError, Problem
+from ..errors import BlockError, DiagramError, InputError, ParameterError, Problem
 from . import limits, unpack
-from .api import FmiCallError, FmiInstance
+from .api import FmiCallError, FmiInstance, state_refusal
 from .events import ModelExchangeEvents
 from .build import BuildError, ensure_built, is_source_folder
 from .model import FmuSpec, inspect_fmu
@@ -627,6 +627,34 @@ class FmuBlock(ModelExchangeEvents, Block):
         return f" (FMU says: {msg})" if msg else ""
 
     # ---- the end ----------------------------------------------------------------------
+    # ---- checkpoints (cosim.state) ------------------------------------------------------
+    _SAVED = ("_ended", "_t_prev", "_x_prev", "_z_prev", "_next_event", "_updates", "_disc_last")
+
+    def state_refusal(self) -> str | None:
+        """Why a checkpoint cannot hold this block's state (None: it can)."""
+        if self.isolate == "process" or self.timeout > 0:
+            return (f"{self._spec.label} runs in a separate process (isolate: process or a "
+                    f"timeout): checkpoints need it in-process (isolate: none)")
+        return state_refusal(self._spec)
+
+    def get_state(self) -> dict:
+        """The FMU's serialized state and the event bookkeeping of this block."""
+        if getattr(self, "_host", None) is not None:
+            raise InputError(f"block '{self.name}': {self._spec.label} runs in a separate "
+                             f"process: checkpoints need it in-process (hint: isolate: none)")
+        return {"fmu": self._fmi.save_state(),
+                **{a: getattr(self, a) for a in self._SAVED if hasattr(self, a)}}
+
+    def set_state(self, state: dict) -> None:
+        self._fmi.load_state(state["fmu"])
+        for a in self._SAVED:
+            if a in state:
+                cur = getattr(self, a, None)
+                if isinstance(cur, list):
+                    cur[:] = state[a]
+                else:
+                    setattr(self, a, state[a])
+
     def terminate(self) -> None:
         fmi, self._fmi = getattr(self, "_fmi", None), None
         host, self._host = getattr(self, "_host", None), None

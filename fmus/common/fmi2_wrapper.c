@@ -200,27 +200,60 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return nvr ? refuse(INST, "fmi2SetString", "the model has no String variables") : fmi2OK;
 }
 
-/* ---- not supported (declared so in the model description) ------------------------ */
+/* ---- FMU state: the instance's phase and time and the Model's bytes (plain data) ---- */
+typedef struct { unsigned magic; size_t model_bytes; Phase phase; double time;
+                 fmi2Boolean terminated; } Saved;
+#define SAVED_MAGIC 0x434b5031u   /* "CKP1" */
+#define SAVED_SIZE (sizeof(Saved) + model_size())
+
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
-    (void)s; GUARD("fmi2GetFMUstate"); return refuse(INST, "fmi2GetFMUstate", "not supported");
+    GUARD("fmi2GetFMUstate");
+    if (!s) return refuse(INST, "fmi2GetFMUstate", "null state pointer");
+    Saved *v = (Saved *)(*s ? *s : INST->cb.allocateMemory(1, SAVED_SIZE));
+    if (!v) return refuse(INST, "fmi2GetFMUstate", "out of memory");
+    v->magic = SAVED_MAGIC; v->model_bytes = model_size(); v->phase = INST->phase;
+    v->time = INST->time; v->terminated = INST->terminated;
+    memcpy(v + 1, INST->model, model_size());
+    *s = v;
+    return fmi2OK;
 }
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
-    (void)s; GUARD("fmi2SetFMUstate"); return refuse(INST, "fmi2SetFMUstate", "not supported");
+    GUARD("fmi2SetFMUstate");
+    const Saved *v = (const Saved *)s;
+    if (!v || v->magic != SAVED_MAGIC || v->model_bytes != model_size())
+        return refuse(INST, "fmi2SetFMUstate", "not a state of this model");
+    INST->phase = v->phase; INST->time = v->time; INST->terminated = v->terminated;
+    memcpy(INST->model, v + 1, model_size());
+    return fmi2OK;
 }
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
-    (void)s; GUARD("fmi2FreeFMUstate"); return refuse(INST, "fmi2FreeFMUstate", "not supported");
+    GUARD("fmi2FreeFMUstate");
+    if (s && *s) { INST->cb.freeMemory(*s); *s = NULL; }
+    return fmi2OK;
 }
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
-    (void)s; (void)n; GUARD("fmi2SerializedFMUstateSize");
-    return refuse(INST, "fmi2SerializedFMUstateSize", "not supported");
+    (void)s; GUARD("fmi2SerializedFMUstateSize");
+    *n = SAVED_SIZE;
+    return fmi2OK;
 }
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
-    (void)s; (void)b; (void)n; GUARD("fmi2SerializeFMUstate");
-    return refuse(INST, "fmi2SerializeFMUstate", "not supported");
+    GUARD("fmi2SerializeFMUstate");
+    if (!s || n < SAVED_SIZE) return refuse(INST, "fmi2SerializeFMUstate", "buffer too small");
+    memcpy(b, s, SAVED_SIZE);
+    return fmi2OK;
 }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) {
-    (void)s; (void)b; (void)n; GUARD("fmi2DeSerializeFMUstate");
-    return refuse(INST, "fmi2DeSerializeFMUstate", "not supported");
+    GUARD("fmi2DeSerializeFMUstate");
+    Saved head;
+    if (n != SAVED_SIZE) return refuse(INST, "fmi2DeSerializeFMUstate", "wrong size");
+    memcpy(&head, b, sizeof head);
+    if (head.magic != SAVED_MAGIC || head.model_bytes != model_size())
+        return refuse(INST, "fmi2DeSerializeFMUstate", "not a state of this model");
+    void *v = INST->cb.allocateMemory(1, SAVED_SIZE);
+    if (!v) return refuse(INST, "fmi2DeSerializeFMUstate", "out of memory");
+    memcpy(v, b, SAVED_SIZE);
+    *s = v;
+    return fmi2OK;
 }
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
                                         const fmi2ValueReference k[], size_t nk,

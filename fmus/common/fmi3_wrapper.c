@@ -312,23 +312,59 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
     (void)d; (void)a; (void)b; (void)e; (void)k; (void)n; GUARD();
     return refuse(INST, "fmi3GetVariableDependencies", "not supported");
 }
+/* ---- FMU state: the instance's phase and time and the Model's bytes (plain data) ---- */
+typedef struct { unsigned magic; size_t model_bytes; Phase phase; double time; } Saved;
+#define SAVED_MAGIC 0x434b5033u   /* "CKP3" */
+#define SAVED_SIZE (sizeof(Saved) + model_size())
+
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *s) {
-    (void)s; GUARD(); return refuse(INST, "fmi3GetFMUState", "not supported");
+    GUARD();
+    if (!s) return refuse(INST, "fmi3GetFMUState", "null state pointer");
+    Saved *v = (Saved *)(*s ? *s : malloc(SAVED_SIZE));
+    if (!v) return refuse(INST, "fmi3GetFMUState", "out of memory");
+    v->magic = SAVED_MAGIC; v->model_bytes = model_size(); v->phase = INST->phase;
+    v->time = INST->time;
+    memcpy(v + 1, INST->model, model_size());
+    *s = v;
+    return fmi3OK;
 }
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState s) {
-    (void)s; GUARD(); return refuse(INST, "fmi3SetFMUState", "not supported");
+    GUARD();
+    const Saved *v = (const Saved *)s;
+    if (!v || v->magic != SAVED_MAGIC || v->model_bytes != model_size())
+        return refuse(INST, "fmi3SetFMUState", "not a state of this model");
+    INST->phase = v->phase; INST->time = v->time;
+    memcpy(INST->model, v + 1, model_size());
+    return fmi3OK;
 }
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *s) {
-    (void)s; GUARD(); return refuse(INST, "fmi3FreeFMUState", "not supported");
+    GUARD();
+    if (s && *s) { free(*s); *s = NULL; }
+    return fmi3OK;
 }
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState s, size_t *n) {
-    (void)s; (void)n; GUARD(); return refuse(INST, "fmi3SerializedFMUStateSize", "not supported");
+    (void)s; GUARD();
+    *n = SAVED_SIZE;
+    return fmi3OK;
 }
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState s, fmi3Byte b[], size_t n) {
-    (void)s; (void)b; (void)n; GUARD(); return refuse(INST, "fmi3SerializeFMUState", "not supported");
+    GUARD();
+    if (!s || n < SAVED_SIZE) return refuse(INST, "fmi3SerializeFMUState", "buffer too small");
+    memcpy(b, s, SAVED_SIZE);
+    return fmi3OK;
 }
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte b[], size_t n, fmi3FMUState *s) {
-    (void)s; (void)b; (void)n; GUARD(); return refuse(INST, "fmi3DeserializeFMUState", "not supported");
+    GUARD();
+    Saved head;
+    if (n != SAVED_SIZE) return refuse(INST, "fmi3DeserializeFMUState", "wrong size");
+    memcpy(&head, b, sizeof head);
+    if (head.magic != SAVED_MAGIC || head.model_bytes != model_size())
+        return refuse(INST, "fmi3DeserializeFMUState", "not a state of this model");
+    void *v = malloc(SAVED_SIZE);
+    if (!v) return refuse(INST, "fmi3DeserializeFMUState", "out of memory");
+    memcpy(v, b, SAVED_SIZE);
+    *s = v;
+    return fmi3OK;
 }
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference u[], size_t nu,
                                         const fmi3ValueReference k[], size_t nk, const fmi3Float64 s[],

@@ -15,6 +15,8 @@
 typedef enum { MODEL_OK = 0, MODEL_WARNING = 1, MODEL_DISCARD = 2,
                MODEL_ERROR = 3, MODEL_FATAL = 4 } ModelStatus;
 
+/* struct Model is plain data (no pointers): the wrappers save the FMU state as its bytes
+   (fmi2GetFMUstate / fmi3GetFMUState; declared in a model description that says so) */
 typedef struct Model Model;
 
 extern const char MODEL_TOKEN[];       /* FMI 2.0 guid / FMI 3.0 instantiationToken */
