@@ -299,6 +299,7 @@ class Block:
     n_states: ClassVar[int | str] = 0
     kernel: ClassVar[Kernel | None] = None
     state_attrs: ClassVar[tuple[str, ...]] = ()   # what a checkpoint saves (cosim.state)
+    random_attrs: ClassVar[tuple[str, ...]] = ()  # ... and what was drawn from ctx.rng
 
     def __init_subclass__(cls, **kw):
         super().__init_subclass__(**kw)

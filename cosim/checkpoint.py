@@ -30,7 +30,8 @@ def write(path: str | os.PathLike, model, st: RunState) -> int:
     h = model.spec.simulation.step
     header = {"format": FORMAT, "version": VERSION, "cosim": __version__,
               "diagram": model.spec.name, "structure": structure_hash(model),
-              "parameters": parameters_hash(model), "step": st.step, "time": st.step * h}
+              "parameters": parameters_hash(model), "seed": model.spec.simulation.seed,
+              "step": st.step, "time": st.step * h}
     arrays = io.BytesIO()
     np.savez(arrays, **st.arrays)
     path = Path(path)
@@ -58,7 +59,8 @@ def read(path: str | os.PathLike) -> tuple[dict, RunState]:
                 arrays = {k: npz[k] for k in npz.files}
             blobs = {n[len("blob/"):]: z.read(n) for n in z.namelist() if n.startswith("blob/")}
     except FileNotFoundError:
-        raise InputError(f"{where}: no such checkpoint file") from None
+        raise InputError(f"{where}: no such checkpoint file; hint: checkpoints are written "
+                         f"into <trace>.checkpoints/ by --checkpoint-every") from None
     except InputError:
         raise
     except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as exc:
@@ -82,8 +84,8 @@ def check_fits(where: str, header: dict, model, *, same_parameters: bool) -> Non
     """Refuse a checkpoint of another diagram (and, for resume, other parameters)."""
     if header.get("structure") != structure_hash(model):
         raise InputError(f"{where}: a checkpoint of diagram '{header.get('diagram')}' with "
-                         f"another structure than '{model.spec.name}' (blocks, wires, step, "
-                         f"solver or seed differ); hint: use a checkpoint of this diagram")
+                         f"another structure than '{model.spec.name}' (blocks, wires, step or "
+                         f"solver differ); hint: use a checkpoint of this diagram")
     if same_parameters and header.get("parameters") != parameters_hash(model):
         raise InputError(f"{where}: the parameters (or stop time) differ from the run that "
                          f"wrote this checkpoint; hint: --resume needs the same --set "
@@ -97,8 +99,12 @@ def refusals(model) -> list[str]:
         out.append(f"simulation.mode {model.spec.simulation.mode}: checkpoints need "
                    f"simulation.mode: interpreted (the accelerated loop keeps its state in "
                    f"compiled arrays; not supported yet)")
+    isolated = model.spec.simulation.fmu_isolation == "process"
     for name, node in model.nodes.items():
         why = getattr(node.block, "state_refusal", None)
+        if isolated and callable(why):
+            out.append(f"block '{name}': simulation.fmu_isolation: process runs FMUs in "
+                       f"separate processes; checkpoints need them in-process")
         text = why() if callable(why) else None
         if text:
             out.append(f"block '{name}': {text}")
@@ -129,6 +135,7 @@ class Checkpointing:
             if st.step > model.n_steps:
                 raise InputError(f"{self.start}: the checkpoint is at t={header['time']:g} s, "
                                  f"after the stop time; hint: raise --stop-time")
+            self._seed = header.get("seed")
             sim.restore = lambda s: self._restore(s, st)
         if self.every:
             n = max(1, int(round(self.every / model.spec.simulation.step)))
@@ -143,4 +150,4 @@ class Checkpointing:
         if layout(capture(sim, st.step)) != layout(st):
             raise InputError(f"{self.start}: the saved state does not fit this diagram's blocks "
                              f"(another block version?); hint: use a checkpoint of this diagram")
-        return restore(sim, st)
+        return restore(sim, st, random=self.resume or self._seed == sim.spec.simulation.seed)

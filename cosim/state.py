@@ -6,7 +6,8 @@ initialized Simulation of the same diagram (docs/checkpoints.md):
 - ``step``: the next major step to run (t = step * h);
 - every output list and copied input list (held outputs, delays' memory);
 - the continuous states (``schedule.states``);
-- each block's random generator position (``ctx.rng.bit_generator.state``);
+- each block's random generator position (``ctx.rng.bit_generator.state``) and what it
+  drew ahead, the attributes named in ``Block.random_attrs``;
 - each algebraic loop solver's carried Jacobian (``LoopSolver.get_state``);
 - per block: the kernel's discrete state ``z`` of a kernel block (nothing to declare), the
   attributes named in ``Block.state_attrs`` (``"kf.P"``: an attribute of an attribute),
@@ -140,7 +141,7 @@ def capture(sim, step: int) -> RunState:
         if block.kernel_data() is not None:
             st.arrays[f"z/{name}"] = np.array(block.kernel_data()[1], dtype=np.float64)
         entry = {a: codec.encode(f"attr/{name}.{a}", getattr(*_owner(block, a)))
-                 for a in getattr(block, "state_attrs", ())}
+                 for a in _declared(block)}
         if callable(getattr(block, "get_state", None)):
             entry["__get_state__"] = codec.encode(f"own/{name}", block.get_state())
         if entry:
@@ -150,8 +151,14 @@ def capture(sim, step: int) -> RunState:
     return st
 
 
-def restore(sim, st: RunState) -> int:
-    """Write ``st`` into ``sim`` (initialized, same structure); returns the step to run."""
+def _declared(block) -> tuple[str, ...]:
+    return tuple(getattr(block, "state_attrs", ())) + tuple(getattr(block, "random_attrs", ()))
+
+
+def restore(sim, st: RunState, random: bool = True) -> int:
+    """Write ``st`` into ``sim`` (initialized, same structure); returns the step to run.
+    ``random=False`` keeps the generators and ``random_attrs`` as ``sim``'s initialize left
+    them (a run from a checkpoint with another seed: fresh random streams)."""
     sch = sim.schedule
     for prefix, bufs in (("out", sch.out_buffers), ("in", sch.in_buffers)):
         for (b, p), buf in bufs.items():
@@ -159,7 +166,7 @@ def restore(sim, st: RunState) -> int:
     for node, x in sch.states:
         x[:] = st.arrays[f"x/{node.name}"].tolist()
     codec = _Codec(st)
-    for name, gen_state in st.data.get("rng", {}).items():
+    for name, gen_state in st.data.get("rng", {}).items() if random else ():
         sim.contexts[name].rng.bit_generator.state = gen_state
     for lp, saved in zip(sch.loops, st.data.get("loops", [])):
         lp.set_state(_unwrap(codec.decode(saved)))
@@ -169,7 +176,7 @@ def restore(sim, st: RunState) -> int:
         if block.kernel_data() is not None:
             block.kernel_data()[1][:] = st.arrays[f"z/{name}"].tolist()
         entry = blocks.get(name, {})
-        for a in getattr(block, "state_attrs", ()):
+        for a in _declared(block) if random else getattr(block, "state_attrs", ()):
             _assign(*_owner(block, a), codec.decode(entry[a]))
         if callable(getattr(block, "get_state", None)):
             block.set_state(_unwrap(codec.decode(entry["__get_state__"])))
@@ -185,19 +192,19 @@ def layout(st: RunState) -> list:
 
 def structure_hash(model) -> str:
     """A hash of the diagram's structure: blocks (name, type, ports and sizes, period,
-    states), wires, step, solver and seed (the random positions are part of the state)."""
+    states), wires, step and solver."""
     sim = model.spec.simulation
     nodes = [[n.name, n.type_name, sorted(n.in_sizes.items()), sorted(n.out_sizes.items()),
               n.period, n.offset, n.n_states] for n in model.nodes.values()]
     wires = sorted(repr(w) for w in model.wires)
-    return _digest([nodes, wires, repr(sim.step), sim.solver, sim.seed])
+    return _digest([nodes, wires, repr(sim.step), sim.solver])
 
 
 def parameters_hash(model) -> str:
-    """A hash of the resolved parameters: diagram parameters and every block's."""
+    """A hash of the resolved parameters: diagram parameters, every block's, stop time, seed."""
     spec = model.spec
     return _digest([spec.parameters, {n: b.params for n, b in spec.blocks.items()},
-                    repr(spec.simulation.stop_time)])
+                    repr(spec.simulation.stop_time), spec.simulation.seed])
 
 
 def _digest(obj) -> str:

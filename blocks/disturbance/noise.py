@@ -25,7 +25,7 @@ class TorqueNoise(Block):
         Param("mean", kind="vector", default=[0.0, 0.0], unit="N m", doc="mean per wheel", size=2),
     )
     sample_time = BASE
-    state_attrs = ("_buf", "_k", "_now")   # drawn samples (the generator is saved apart)
+    random_attrs = ("_buf", "_k", "_now")   # samples drawn ahead from ctx.rng
 
     def check(self) -> None:
         if min(self.std) < 0.0:

@@ -36,7 +36,7 @@ class TorqueFromSpeed(Block):
               doc="gearbox ratio mu (motor speed / wheel speed, the paper's 1:30)"),
     ) + noise_params(2, "N m", what="the torque")
     sample_time = BASE
-    state_attrs = ("_noise._rows", "_noise._next", "_noise.values")   # drawn samples
+    random_attrs = ("_noise._rows", "_noise._next", "_noise.values")   # drawn from ctx.rng
 
     def check(self) -> None:
         if not self.mu > 0.0:

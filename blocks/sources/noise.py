@@ -20,7 +20,7 @@ class WhiteNoise(Block):
               doc="mean per element (one value: used for all)"),
     )
     sample_time = BASE
-    state_attrs = ("_next",)
+    random_attrs = ("_next",)   # the sample drawn ahead from ctx.rng
 
     def check(self) -> None:
         if len(self.mean) not in (1, len(self.std)):

@@ -74,9 +74,8 @@ def test_checkpoint_of_another_diagram(tmp_path, capsys, demo_ckpt):
                      .replace("name: demo-servo", "name: other"))
     line = refused(capsys, other, "--no-record", "--resume", demo_ckpt)
     assert "a checkpoint of diagram 'demo-servo'" in line and "'other'" in line
-    # the seed is structure: the generators' positions are part of the state
-    assert "another structure" in refused(capsys, DEMO, "--no-record", "--from", demo_ckpt,
-                                          "--set", "simulation.seed=2")
+    assert "parameters" in refused(capsys, DEMO, "--no-record", "--resume", demo_ckpt,
+                                   "--set", "simulation.seed=2")
 
 
 def test_resume_needs_the_same_parameters_from_does_not(tmp_path, capsys, demo_ckpt, messages):
