@@ -57,7 +57,8 @@ def check(diagram: Diagram, overrides: Sequence[str] = (), *,
 
 def run(diagram: Diagram, trace: str | os.PathLike | None = None, *,
         overrides: Sequence[str] = (), progress: bool = False,
-        handle_signals: bool = False, writer: str = "process") -> RunSummary:
+        handle_signals: bool = False, writer: str = "process",
+        start_from: str | os.PathLike | None = None) -> RunSummary:
     """Run a diagram to its stop time; write the MCAP ``trace`` when one is named.
 
     ``writer``: ``"process"`` encodes and writes the trace in a second process (the
@@ -69,9 +70,13 @@ def run(diagram: Diagram, trace: str | os.PathLike | None = None, *,
     if writer not in ("process", "inline"):
         raise ValueError(f"writer must be 'process' or 'inline', got {writer!r}")
     model = check(diagram, overrides)
+    start = None
+    if start_from is not None:
+        from .checkpoint import Checkpointing
+        start = Checkpointing(start=os.fspath(start_from), resume=False)
     return run_diagram(model, None if trace is None else os.fspath(trace),
                        progress=progress, handle_signals=handle_signals,
-                       process=writer == "process", overrides=list(overrides))
+                       process=writer == "process", overrides=list(overrides), checkpoint=start)
 
 
 def draw_diagram(diagram: str | os.PathLike, output: str | os.PathLike, *,

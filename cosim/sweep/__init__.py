@@ -49,13 +49,27 @@ def prepare(sweep: str | os.PathLike | SweepSpec
     return spec, plan_runs(spec), seeds
 
 
+def _check_start(path: str, first: Run, spec: SweepSpec) -> None:
+    """A checkpoint of another diagram is refused once (one line), not once per run."""
+    from ..api import check
+    from ..checkpoint import check_fits, read
+    header, _ = read(path)
+    check_fits(path, header, check(first.diagram(spec), first.overrides(spec)),
+               same_parameters=False)
+
+
 def run_sweep(sweep: str | os.PathLike | SweepSpec, out: str | os.PathLike, *,
               workers: int | None = None, scheduler: str | None = None, traces: bool = False,
-              resume: bool = False, progress: bool = False) -> SweepResult:
+              resume: bool = False, progress: bool = False,
+              start_from: str | None = None) -> SweepResult:
     """Run every run of the sweep (or those missing from the table with ``resume``); write
-    ``out/results.csv``, ``out/summary.md`` (and the plot, Parquet, traces)."""
+    ``out/results.csv``, ``out/summary.md`` (and the plot, Parquet, traces). ``start_from``
+    (or the sweep's ``from:``): every run starts from this checkpoint's state."""
     from .local import default_workers
     spec, runs, seeds = prepare(sweep)
+    start_from = start_from or spec.start_from
+    if start_from and runs:
+        _check_start(start_from, runs[0], spec)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cols = columns(spec)
@@ -76,7 +90,7 @@ def run_sweep(sweep: str | os.PathLike | SweepSpec, out: str | os.PathLike, *,
     remote = scheduler is not None
     tasks = [Task(r.index, r.diagram(spec), tuple(r.overrides(spec)), metrics,
                   None if not traces or remote else str(trace_dir / f"{r.id}.mcap"),
-                  traces and remote) for r in todo]
+                  traces and remote, start_from) for r in todo]
     bar = None
     if progress:
         from tqdm import tqdm

@@ -38,6 +38,9 @@ def register(subparsers) -> None:
     p.add_argument("--dry-run", action="store_true", help="list the runs, run nothing")
     p.add_argument("--traces", action="store_true", help="keep each run's trace in DIR/traces")
     p.add_argument("--resume", action="store_true", help="skip the runs already in the table")
+    p.add_argument("--from", dest="start_from", metavar="CHECKPOINT",
+                   help="every run starts from this checkpoint (a shared warm-up; overrides "
+                        "the sweep's from:)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("--accelerated", action="store_true",
                    help="compile the diagram once (shared cache), every run accelerated")
@@ -61,7 +64,8 @@ def cmd_sweep(args) -> int:
         precompile(spec.diagram, runs[0].overrides(spec))
     result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,
                        traces=args.traces, resume=args.resume,
-                       progress=not args.quiet and sys.stderr.isatty())
+                       progress=not args.quiet and sys.stderr.isatty(),
+                       start_from=args.start_from)
     bad = [r for r in result.rows if r["status"] != "ok"]
     print(f"{out / 'results.csv'}: {len(result.rows)} of {len(runs)} runs ({result.ran} run now, "
           f"{result.skipped} kept), {len(bad)} not ok; summary in {out / 'summary.md'}")

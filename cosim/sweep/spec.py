@@ -31,8 +31,8 @@ from cosim.yamlsrc import KEY, load_file
 
 from .metrics import FUNCTIONS, Metric, MetricError, parse_metric
 
-TOP_KEYS = ("name", "description", "diagram", "set", "grid", "zip", "samples", "repeat",
-            "seed", "window", "metrics")
+TOP_KEYS = ("name", "description", "diagram", "from", "set", "grid", "zip", "samples",
+            "repeat", "seed", "window", "metrics")
 DISTRIBUTIONS = {"uniform": "[low, high]", "normal": "[mean, std]",
                  "loguniform": "[low, high]", "choice": "[value, value, ...]"}
 MAX_RUNS = 100_000
@@ -63,6 +63,7 @@ class SweepSpec:
     seed: int = 1
     metrics: list[Metric] = field(default_factory=list)
     where: dict[str, Location] = field(default_factory=dict)   # swept path -> its key
+    start_from: str | None = None                  # ``from:``: a checkpoint (cwd-relative)
 
     @property
     def swept(self) -> list[str]:
@@ -158,6 +159,14 @@ def load_sweep(path: str | os.PathLike) -> SweepSpec:
         spec.diagram = spec.diagrams[names[0]]
         if len(names) > 1:
             spec.where[DIAGRAM_KEY] = P.key("diagram")
+
+    if "from" in data:   # a checkpoint every run starts from (docs/sweeps.md)
+        given = data["from"]
+        ckpt = Path(os.path.normpath(Path(file).parent / str(given)))
+        if not isinstance(given, str) or not given or not ckpt.is_file():
+            P.add(f"from: checkpoint {given!r} not found (looked for {ckpt})", P.at("from"),
+                  "a file written by cosim run --checkpoint-every, relative to the sweep file")
+        spec.start_from = str(ckpt)
 
     fixed = data.get("set") or {}
     if not isinstance(fixed, dict):
@@ -439,6 +448,9 @@ def sweep_schema() -> dict:
                         "description": "diagram file, relative to this file; a list: every "
                                        "run on each diagram (the outermost axis, column "
                                        "'diagram')"},
+            "from": {"type": "string", "minLength": 1,
+                     "description": "a checkpoint (cosim run --checkpoint-every) every run "
+                                    "starts from, relative to this file (docs/sweeps.md)"},
             "set": {"type": "object", "propertyNames": path, "additionalProperties": value,
                     "description": "fixed overrides of every run"},
             "grid": {**lists, "description": "every combination of these values"},

@@ -47,6 +47,7 @@ class Task:
     metrics: tuple[Metric, ...]
     trace: str | None = None           # keep the trace here (local workers)
     return_trace: bool = False         # send the trace's bytes back (remote workers)
+    start_from: str | None = None      # a checkpoint the run starts from (``from:``)
 
 
 @dataclass
@@ -175,7 +176,8 @@ def run_task(task: Task, bundle: Bundle | None = None) -> Outcome:
             trace = os.path.join(tmp, "run.mcap")
         try:
             with _fmu_reuse():
-                summary = cosim.run(spec, trace=trace, writer="inline")
+                summary = cosim.run(spec, trace=trace, writer="inline",
+                                    start_from=task.start_from)
             if not summary.result.completed:
                 out.status, out.error = "incomplete", f"stopped at t = {summary.result.t_end:g} s"
         except cosim.RunError as exc:
