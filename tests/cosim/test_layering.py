@@ -15,7 +15,7 @@ LAYERS = [
     ("errors", ["cosim.errors"]),
     ("contract", ["cosim.block"]),
     ("leaves", ["cosim.yamlsrc", "cosim.graph", "cosim.solvers", "cosim.loops", "cosim.probe",
-                "cosim.foxglove"]),
+                "cosim.foxglove", "cosim.state"]),
     ("spec", ["cosim.diagram", "cosim.subsystem", "cosim.schema", "cosim.registry",
               "cosim.instance"]),
     ("model", ["cosim.model", "cosim.elaborate", "cosim.testing", "cosim.fmu"]),
@@ -23,6 +23,7 @@ LAYERS = [
     ("step", ["cosim.codegen", "cosim.master"]),
     ("recording", ["cosim.recording"]),
     ("run", ["cosim.runner", "cosim.describe", "cosim.api", "cosim.cli", "cosim.fmu.cli",
+             "cosim.checkpoint",
              "cosim"]),
 ]
 TOP = len(LAYERS) - 1  # modules not listed (added later) count as the top layer
