@@ -146,6 +146,13 @@ class Checkpointing:
                 self.written.append((str(path), write(path, model, capture(sim, k))))
             sim.boundary = (n, at_boundary)
 
+    def metadata(self) -> dict[str, str]:
+        """For the trace's ``checkpoint`` metadata record."""
+        out = {"every_s": repr(self.every)} if self.every else {}
+        if self.start:
+            out.update({"resume" if self.resume else "from": self.start})
+        return out
+
     def _restore(self, sim, st: RunState) -> int:
         if layout(capture(sim, st.step)) != layout(st):
             raise InputError(f"{self.start}: the saved state does not fit this diagram's blocks "

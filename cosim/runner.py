@@ -96,6 +96,8 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
             raise
         n_channels = len(channels)
         sim.add_recorder(rec)
+        if checkpoint is not None:
+            rec.add_metadata("checkpoint", checkpoint.metadata())
     if session is not None:
         session.attach()
     bar = _progress_bar(model, progress)

@@ -8,6 +8,7 @@ import pytest
 
 from cosim.checkpoint import read
 from cosim.cli import main
+from cosim.recording.reader import read_metadata
 
 ROOT = Path(__file__).resolve().parents[3]
 DEMO = ROOT / "diagrams" / "demo.yaml"
@@ -25,6 +26,7 @@ def resume_matches(diagram, tmp_path, messages, every: float, at: str, *extra) -
     ckpt = tmp_path / "full.checkpoints" / at
     header, _ = read(ckpt)
     assert run(diagram, "-o", again, "--resume", ckpt, *extra) == 0
+    assert read_metadata(again)["checkpoint"] == {"resume": str(ckpt)}
     t0 = int(round(header["time"] * 1e9))
     a, b = messages(full, t0), messages(again, t0)
     assert sorted(a) == sorted(b) and a, "the same channels after the checkpoint"
