@@ -196,7 +196,8 @@ def structure_hash(model) -> str:
     sim = model.spec.simulation
     nodes = [[n.name, n.type_name, sorted(n.in_sizes.items()), sorted(n.out_sizes.items()),
               n.period, n.offset, n.n_states] for n in model.nodes.values()]
-    wires = sorted(repr(w) for w in model.wires)
+    wires = sorted([w.src, w.src_port, list(w.src_idx), w.dst, w.dst_port, list(w.dst_idx)]
+                   for w in model.wires)    # not where they are written: any path resolves
     return _digest([nodes, wires, repr(sim.step), sim.solver])
 
 

@@ -127,3 +127,8 @@ def test_bad_flags(capsys, argv):
 def test_missing_checkpoint_file(tmp_path, capsys):
     assert "no such checkpoint" in refused(capsys, DEMO, "--no-record", "--resume",
                                            tmp_path / "nope.ckpt")
+
+
+def test_the_diagram_path_as_written_does_not_matter(tmp_path, monkeypatch, capsys, demo_ckpt):
+    monkeypatch.chdir(DEMO.parent)           # the checkpoint was written with an absolute path
+    assert run("demo.yaml", "--no-record", "--resume", demo_ckpt, "--stop-time", 2) == 0
