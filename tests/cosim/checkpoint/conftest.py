@@ -1,5 +1,6 @@
-"""Fixtures: the probe FMU (declares canGetAndSetFMUstate/canSerializeFMUstate; the generic
-wrappers of fmus/common save its state) and the DC motor FMU (declares neither), built once
+"""Fixtures: the probe FMU of tests/cosim/fmu/probe built with its model descriptions
+declaring canGetAndSetFMUstate/canSerializeFMUstate (the generic wrappers of fmus/common
+save its state) and the DC motor FMU (declares neither), built once
 per session; ``messages`` reads a trace's message bytes."""
 from __future__ import annotations
 
@@ -20,8 +21,15 @@ PROBE = ROOT / "tests" / "cosim" / "fmu" / "probe"
 def probe(tmp_path_factory) -> SimpleNamespace:
     folder = tmp_path_factory.mktemp("ckpt_probe") / "probe"
     (folder / "sources").mkdir(parents=True)
-    for name in ("modelDescription.xml", "modelDescription.fmi3.xml"):
-        shutil.copyfile(PROBE / name, folder / name)
+    caps = {"modelDescription.xml": 'canGetAndSetFMUstate="true" canSerializeFMUstate="true"',
+            "modelDescription.fmi3.xml":
+                'canGetAndSetFMUState="true" canSerializeFMUState="true"'}
+    for name, attrs in caps.items():   # the wrappers implement it; this copy declares it
+        text = (PROBE / name).read_text()
+        for kind in ("ModelExchange", "CoSimulation"):
+            text = text.replace(f'<{kind} modelIdentifier="probe"',
+                                f'<{kind} {attrs} modelIdentifier="probe"')
+        (folder / name).write_text(text)
     for src in (PROBE / "probe.c", PROBE / "buildDescription.xml", COMMON / "model.h",
                 COMMON / "fmi2_wrapper.c", COMMON / "fmi3_wrapper.c"):
         shutil.copyfile(src, folder / "sources" / src.name)

@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="probe" instantiationToken="{0b5e7a52-probe-4c1d-9e0a-000000000001}"
   variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="probe" canGetAndSetFMUState="true" canSerializeFMUState="true"/>
-  <CoSimulation modelIdentifier="probe" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true"/>
+  <ModelExchange modelIdentifier="probe"/>
+  <CoSimulation modelIdentifier="probe" canHandleVariableCommunicationStepSize="true"/>
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>

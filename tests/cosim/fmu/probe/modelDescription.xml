@@ -1,10 +1,10 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="probe" guid="{0b5e7a52-probe-4c1d-9e0a-000000000001}"
   variableNamingConvention="structured" numberOfEventIndicators="1">
-  <ModelExchange modelIdentifier="probe" canGetAndSetFMUstate="true" canSerializeFMUstate="true">
+  <ModelExchange modelIdentifier="probe">
     <SourceFiles><File name="probe.c"/><File name="fmi2_wrapper.c"/></SourceFiles>
   </ModelExchange>
-  <CoSimulation modelIdentifier="probe" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true">
+  <CoSimulation modelIdentifier="probe" canHandleVariableCommunicationStepSize="true">
     <SourceFiles><File name="probe.c"/><File name="fmi2_wrapper.c"/></SourceFiles>
   </CoSimulation>
   <UnitDefinitions>
