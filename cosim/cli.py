@@ -336,10 +336,10 @@ def _sets(overrides: list[str], stop_time: float | None) -> list[str]:
 
 
 def _add_checkpoint(p) -> None:
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--checkpoint-every", type=_positive_float, metavar="SECONDS",
+    p.add_argument("--checkpoint-every", type=_positive_float, metavar="SECONDS",
                    help="write a checkpoint every SECONDS of simulated time into "
                         "<trace>.checkpoints/ (docs/checkpoints.md)")
+    g = p.add_mutually_exclusive_group()
     g.add_argument("--resume", metavar="CHECKPOINT",
                    help="continue the run that wrote CHECKPOINT (same diagram and --set); "
                         "the trace starts at the checkpoint")

@@ -132,3 +132,21 @@ def test_missing_checkpoint_file(tmp_path, capsys):
 def test_the_diagram_path_as_written_does_not_matter(tmp_path, monkeypatch, capsys, demo_ckpt):
     monkeypatch.chdir(DEMO.parent)           # the checkpoint was written with an absolute path
     assert run("demo.yaml", "--no-record", "--resume", demo_ckpt, "--stop-time", 2) == 0
+
+
+@pytest.mark.parametrize("how", ["block", "simulation"])
+def test_isolated_fmu_is_refused(tmp_path, capsys, probe, how):
+    iso = ", isolate: process" if how == "block" else ""
+    sim = ", fmu_isolation: process" if how == "simulation" else ""
+    d = tmp_path / "iso.yaml"
+    d.write_text(f"""
+name: iso
+simulation: {{step: 0.01, stop_time: 0.1{sim}}}
+blocks:
+  n: {{type: constant, params: {{value: 1}}}}
+  f: {{type: fmu, params: {{path: '{probe.fmu2}'{iso}}}}}
+connections:
+  - n.y -> f.u, f.n_in, f.flag_in
+""")
+    line = refused(capsys, d, "--no-record", "--checkpoint-every", 0.05)
+    assert "block 'f'" in line and "process" in line

@@ -70,3 +70,15 @@ record: {{signals: [fmu.y, fmu.step_out, fmu.n_out]}}
 """)
     n = resume_matches(d, tmp_path, messages, 0.7, "t0.7s.ckpt")
     assert n == 3 * 131
+
+
+def test_a_resumed_run_writes_the_same_later_checkpoints(tmp_path):
+    import numpy as np
+    assert run(DEMO, "-o", tmp_path / "a.mcap", "--checkpoint-every", 1, "--stop-time", 3) == 0
+    assert run(DEMO, "-o", tmp_path / "b.mcap", "--checkpoint-every", 1, "--stop-time", 3,
+               "--resume", tmp_path / "a.checkpoints" / "t1s.ckpt") == 0
+    assert sorted(p.name for p in (tmp_path / "b.checkpoints").iterdir()) == ["t2s.ckpt",
+                                                                                "t3s.ckpt"]
+    (ha, a), (hb, b) = (read(tmp_path / f"{n}.checkpoints" / "t2s.ckpt") for n in "ab")
+    assert ha == hb and a.data == b.data and a.arrays.keys() == b.arrays.keys()
+    assert all(np.array_equal(a.arrays[k], b.arrays[k]) for k in a.arrays)
