@@ -13,7 +13,7 @@ initialized Simulation of the same diagram (docs/checkpoints.md):
   attributes named in ``Block.state_attrs`` (``"kf.P"``: an attribute of an attribute),
   and what ``get_state()`` returns for a block with ``get_state()``/``set_state(value)``
   (an FMU's serialized state). A block whose kernel runs holds its state in ``z``; the
-  attributes it still declares are then saved and restored unused, which is harmless.
+  attributes it still declares are then saved and restored unused (skipped when absent).
 
 Attribute values are numbers, strings, lists, tuples, dicts, numpy arrays, bytes or objects
 with their own ``get_state()``/``set_state()``; lists and arrays are restored in place (a
@@ -140,8 +140,9 @@ def capture(sim, step: int) -> RunState:
         block = node.block
         if block.kernel_data() is not None:
             st.arrays[f"z/{name}"] = np.array(block.kernel_data()[1], dtype=np.float64)
+        kernel = block.kernel_data() is not None   # the kernel path wins: z holds its state
         entry = {a: codec.encode(f"attr/{name}.{a}", getattr(*_owner(block, a)))
-                 for a in _declared(block)}
+                 for a in _declared(block) if not kernel or _exists(block, a)}
         if callable(getattr(block, "get_state", None)):
             entry["__get_state__"] = codec.encode(f"own/{name}", block.get_state())
         if entry:
@@ -149,6 +150,14 @@ def capture(sim, step: int) -> RunState:
     loops = [codec.encode(f"loop/{i}", lp.get_state()) for i, lp in enumerate(sch.loops)]
     st.data = {"rng": rng, "blocks": blocks, "loops": loops}
     return st
+
+
+def _exists(block, attr: str) -> bool:
+    try:
+        obj, name = _owner(block, attr)
+    except AttributeError:
+        return False
+    return hasattr(obj, name)
 
 
 def _declared(block) -> tuple[str, ...]:
@@ -177,7 +186,8 @@ def restore(sim, st: RunState, random: bool = True) -> int:
             block.kernel_data()[1][:] = st.arrays[f"z/{name}"].tolist()
         entry = blocks.get(name, {})
         for a in _declared(block) if random else getattr(block, "state_attrs", ()):
-            _assign(*_owner(block, a), codec.decode(entry[a]))
+            if a in entry or block.kernel_data() is None:
+                _assign(*_owner(block, a), codec.decode(entry[a]))
         if callable(getattr(block, "get_state", None)):
             block.set_state(_unwrap(codec.decode(entry["__get_state__"])))
     return st.step

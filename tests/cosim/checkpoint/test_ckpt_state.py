@@ -80,3 +80,30 @@ def test_unsupported_value_is_named(holder):
     s.model.nodes["h"].block.label = object()
     with pytest.raises(TypeError, match=r"cannot save a object \(attr/h.label\)"):
         capture(s, 0)
+
+
+class KernelHolder(Holder):
+    """A block converted to a kernel that still declares attributes it no longer sets."""
+
+    state_attrs = ("n", "gone")
+
+    def initialize(self, ctx):
+        super().initialize(ctx)
+        self.kernel_args = ([], [0.0])     # what use_kernel(p, z) keeps
+
+
+def test_a_kernel_block_skips_declared_attributes_it_lost(registry, build):
+    registry.add("kholder", KernelHolder)
+    sims = []
+    for _ in range(2):
+        s = Simulation(build("simulation: {step: 0.1, stop_time: 1.0}\n"
+                             "blocks: {h: {type: kholder}}\n"))
+        s.start()
+        sims.append(s)
+    a, b = sims
+    a.steps(0, 3, a.n_steps)
+    a.model.nodes["h"].block.kernel_args[1][0] = 7.5
+    st = capture(a, 3)
+    assert sorted(st.data["blocks"]["h"]) == ["n"] and st.arrays["z/h"].tolist() == [7.5]
+    restore(b, st)
+    assert b.model.nodes["h"].block.kernel_args[1] == [7.5] and b.model.nodes["h"].block.n == 3
