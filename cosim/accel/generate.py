@@ -9,6 +9,9 @@ continuous blocks re-evaluated at every stage, summed in the interpreter's order
 returns ``(status, k, rows)``: status 0 (done), 1 (an output is not finite at step k) or
 2 + i (algebraic loop i did not converge at step k; its residual is in ``LS[i, 0]``).
 
+Every port, state and parameter slice is a borrowed view (:mod:`.borrow`), made once per
+chunk call: passing it to a kernel costs no reference count.
+
 Parameters and states are arguments, never constants of the source (``PO`` / ``ZO`` hold
 each block's parameter and discrete-state offsets, so a parameter that sizes a table, such
 as a noise table's run length, is no structure either): the source depends only on the
@@ -129,11 +132,11 @@ def emit_views(src: Source, lay: Layout, indent: int, names=None) -> None:
         if names is not None and b.name not in names:
             continue
         i = b.index
-        src.emit(indent, f"p{i} = P[PO[{2 * i}]:PO[{2 * i + 1}]]")   # runtime: parameters
-        src.emit(indent, f"x{i} = X[{b.x[0]}:{b.x[0] + b.x[1]}]")
-        src.emit(indent, f"z{i} = Z[ZO[{2 * i}]:ZO[{2 * i + 1}]]")
+        src.emit(indent, f"p{i} = view(P, PO[{2 * i}], PO[{2 * i + 1}] - PO[{2 * i}])")
+        src.emit(indent, f"x{i} = view(X, {b.x[0]}, {b.x[1]})")
+        src.emit(indent, f"z{i} = view(Z, ZO[{2 * i}], ZO[{2 * i + 1}] - ZO[{2 * i}])")
         for tag, slots in (("u", b.ins), ("y", b.outs)):
-            items = "".join(f"S[{o}:{o + n}], " for o, n in slots)
+            items = "".join(f"view(S, {o}, {n}), " for o, n in slots)
             src.emit(indent, f"{tag}{i} = ({items})")
 
 
@@ -171,7 +174,7 @@ def generate(model, plan, sch, lay: Layout, method: str):
         for node, _ in sch.states:
             b = lay.blocks[node.name]
             o = (s + 1) * nx + b.x[0]
-            body.emit(1, f"dx{s}_{b.index} = W[{o}:{o + b.x[1]}]")
+            body.emit(1, f"dx{s}_{b.index} = view(W, {o}, {b.x[1]})")
     body.emit(1, "rows = 0")
     body.emit(1, "ncap = CAP.shape[0]")
     body.emit(1, f"n_out = {lay.n_out}")
@@ -208,6 +211,7 @@ def generate(model, plan, sch, lay: Layout, method: str):
         _stepper(body, model, lay, sch, tab, minor, loop_fns, plan)
     body.emit(1, "return 0, k1, rows")
     head = ["import math", "import numpy as np", "from numba import njit",
+            "from cosim.accel.borrow import view",
             "from cosim.accel.loopsolve import (HEAD, MEMORY, flatten_tear, keep_inverse, "
             "largest, least_squares, residual, write_tear)", ""]
     imports = [f"{name} = KERNELS[{i}]" for i, name in enumerate(src.kernels.values())]
