@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Kernel, Param, Port, kernel_slot
 from cosim.errors import ParameterError
 
 from blocks.robot.presets import MOTOR
@@ -42,29 +42,41 @@ class TorqueFromCurrent(Block):
 
     def initialize(self, ctx) -> None:
         n = max(1, round(self.match_window / ctx.period))
-        self._w = [min(j + 1, 2 * n - 1 - j) / (n * n) for j in range(2 * n - 1)]
-        self._hist = [[0.0, 0.0] for _ in range(2 * n - 1)]   # torques at k-1, k-2, ...
-        self._head = 0
-        self._filled = 0
+        w = [min(j + 1, 2 * n - 1 - j) / (n * n) for j in range(2 * n - 1)]
+        # z: ring head, samples filled, then the ring of torques at k-1, k-2, ... (2 each)
+        self.use_kernel([self.kt, len(w), *w], [0.0, 0.0] + [0.0] * (2 * len(w)))
         self.torque[:] = [0.0, 0.0]
 
-    def output(self, t: float) -> None:
-        if self._filled < len(self._hist):
-            return
-        h, i, m = self._hist, self._head, len(self._hist)
-        r = l_ = 0.0
-        for j, w in enumerate(self._w):
-            v = h[(i + j) % m]
-            r += w * v[0]
-            l_ += w * v[1]
-        self.torque[0] = r
-        self.torque[1] = l_
-
-    def update(self, t: float) -> None:
-        m = len(self._hist)
-        self._head = i = (self._head - 1) % m
-        self._hist[i][0] = self.kt * self.current[0]
-        self._hist[i][1] = self.kt * self.current[1]
-        self._filled = min(self._filled + 1, m)
+    output = update = kernel_slot   # the kernel's, from initialize
 
 
+def torque_output(t, p, x, z, u, y):
+    """Kernel: the triangular-weighted torques of the ring (p = kt, m, w_0..w_m-1); the
+    output holds 0 until the ring is filled."""
+    m = int(p[1])
+    if z[1] < m:
+        return
+    i = int(z[0])
+    r = 0.0
+    l_ = 0.0
+    for j in range(m):
+        o = 2 + 2 * ((i + j) % m)
+        r += p[2 + j] * z[o]
+        l_ += p[2 + j] * z[o + 1]
+    y[0][0] = r
+    y[0][1] = l_
+
+
+def torque_update(t, p, x, z, u, y):
+    """Kernel: tau = K_t i into the ring's new head (Figure 10's line)."""
+    m = int(p[1])
+    i = int(z[0]) - 1
+    if i < 0:
+        i = m - 1
+    z[0] = i
+    z[2 + 2 * i] = p[0] * u[0][0]
+    z[3 + 2 * i] = p[0] * u[0][1]
+    z[1] = min(z[1] + 1.0, float(m))
+
+
+TorqueFromCurrent.kernel = Kernel(output=torque_output, update=torque_update)
