@@ -20,6 +20,8 @@ loop, the time and the residual.
 """
 from __future__ import annotations
 
+import math
+
 from typing import Callable, Sequence
 
 import numpy as np
@@ -75,21 +77,7 @@ class LoopSolver:
         self.iterations += 1
 
     def _residual(self, z, g) -> float:
-        """max|g - z| minus the tolerance (<= 0: converged; NaN: not converged)."""
-        err, scale = 0.0, 1.0
-        for a, b in zip(z, g):
-            d = a - b
-            if d < 0.0:
-                d = -d
-            if not d <= err:  # also catches NaN
-                err = d
-            if b > scale:
-                scale = b
-            elif -b > scale:
-                scale = -b
-        if err != err:
-            return float("inf")
-        return err - self.tol * scale
+        return residual(z, g, self.tol)
 
     def _write(self, values) -> None:
         i = 0
@@ -182,3 +170,23 @@ class LoopSolver:
         raise RunError(f"algebraic loop [{self.label}] did not converge in {self.max_iter} "
                        f"iterations (residual {res:.3g}, tolerance {self.tol:g}); check the "
                        f"loop gain or break the loop with a unit_delay", time=t)
+
+
+def residual(z, g, tol: float) -> float:
+    """max|g - z| minus tol * max(1, max|g|) (<= 0: converged; inf when not a number).
+    Plain indexing only: the accelerated mode compiles this same function."""
+    err, scale = 0.0, 1.0
+    for i in range(len(z)):
+        a, b = z[i], g[i]
+        d = a - b
+        if d < 0.0:
+            d = -d
+        if not d <= err:  # also catches NaN
+            err = d
+        if b > scale:
+            scale = b
+        elif -b > scale:
+            scale = -b
+    if err != err:
+        return math.inf
+    return err - tol * scale

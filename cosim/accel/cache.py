@@ -16,7 +16,7 @@ import os
 import sys
 from pathlib import Path
 
-GENERATOR_VERSION = "2"
+GENERATOR_VERSION = "3"
 
 
 def cache_dir() -> Path:

@@ -18,6 +18,8 @@ import re
 import numpy as np
 from numba import njit
 
+from ..loops import residual as loop_residual
+
 HEAD = 8
 MEMORY = 5
 
@@ -45,23 +47,7 @@ def write_tear(S, TEAR, v):
             i += 1
 
 
-@njit(cache=True)
-def residual(z, g, tol):
-    err, scale = 0.0, 1.0
-    for i in range(z.shape[0]):
-        a, b = z[i], g[i]
-        d = a - b
-        if d < 0.0:
-            d = -d
-        if not d <= err:
-            err = d
-        if b > scale:
-            scale = b
-        elif -b > scale:
-            scale = -b
-    if err != err:
-        return np.inf
-    return err - tol * scale
+residual = njit(cache=True)(loop_residual)   # the interpreted solver's own function
 
 
 @njit(cache=True)

@@ -7,7 +7,8 @@ from typing import Callable
 import numpy as np
 
 from ..block import JITABLE
-from . import borrow
+from .. import loops as interpreted_loops
+from . import borrow, loopsolve
 from .cache import load_module, structure_key
 from .generate import generate
 from .layout import Layout, build_layout
@@ -50,7 +51,7 @@ def build_program(sim) -> Program:
     text, kernels, loops, phg = generate(model, sch.plan, sch, lay,
                                          sim.spec.simulation.solver)
     register(list(JITABLE) + kernels)
-    key = structure_key(text, kernels, [*JITABLE, borrow])
+    key = structure_key(text, kernels, [*JITABLE, borrow, loopsolve, interpreted_loops])
     mod, cached = load_module(text, key, kernels)
     nx = len(lay.X)
     work = np.zeros(nx * 5)
