@@ -414,6 +414,13 @@ class Block:
         """(p, z) given to :meth:`use_kernel`, or None: this instance has no kernel form."""
         return getattr(self, "kernel_args", None)
 
+    def kernel_check(self) -> str | None:
+        """Compiled mode, after each chunk (``z`` copied back into the list): report what the
+        kernel wrote into ``z`` for Python to say. Warn through ``ctx.warn``; return a
+        message to stop the run with (the kernel made an output non-finite, which ended
+        the chunk, but this message names the cause instead). Only overrides are called."""
+        return None
+
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r}>"
 

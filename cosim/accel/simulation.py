@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from ..block import Block
 from ..errors import RunError
 from ..master import Simulation
 from .layout import NoKernel, build_layout, missing_kernel
@@ -84,6 +85,8 @@ class AcceleratedSimulation(Simulation):
         PO, ZO = prog.po, prog.zo
         sinks = prog.sinks
         now = self._now
+        checks = [n.block for n in self.model.nodes.values()
+                  if type(n.block).kernel_check is not Block.kernel_check]
 
         def run(k0: int, k1: int, last: int) -> None:
             REC = np.empty(((k1 - k0) // every + 2, 1 + len(CAP)))
@@ -94,6 +97,10 @@ class AcceleratedSimulation(Simulation):
             if rows:
                 for sink in sinks:
                     sink(REC[:rows])
+            for blk in checks:
+                why = blk.kernel_check()
+                if why:
+                    raise RunError(why, block=blk.name, time=k * h)
             if status == 1:
                 self._report_nonfinite(k * h)
                 raise RunError("an output became NaN or Inf", time=k * h)
