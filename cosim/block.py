@@ -414,6 +414,11 @@ class Block:
         """(p, z) given to :meth:`use_kernel`, or None: this instance has no kernel form."""
         return getattr(self, "kernel_args", None)
 
+    def kernel_refusal(self) -> str | None:
+        """Why this instance has no kernel form (when :meth:`kernel_data` is None), for the
+        line that names it; None: no reason beyond "not with these parameters"."""
+        return None
+
     def kernel_check(self) -> str | None:
         """Compiled mode, after each chunk (``z`` copied back into the list): report what the
         kernel wrote into ``z`` for Python to say. Warn through ``ctx.warn``; return a

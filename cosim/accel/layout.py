@@ -76,8 +76,8 @@ def missing_kernel(node) -> str | None:
     if k is None:
         return f"{where}block '{node.name}' ({node.type_name}) has no kernel form"
     if blk.kernel_data() is None:
-        return (f"{where}block '{node.name}' ({node.type_name}) has no kernel form with these "
-                f"parameters")
+        why = blk.kernel_refusal() or "not with these parameters"
+        return f"{where}block '{node.name}' ({node.type_name}) has no kernel form: {why}"
     if node.has_output and k.output is None or node.has_update and k.update is None or \
             node.n_states and k.derivatives is None:
         return (f"{where}block '{node.name}' ({node.type_name}): its kernel lacks a function "

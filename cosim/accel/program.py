@@ -8,6 +8,7 @@ import numpy as np
 
 from ..block import JITABLE
 from .. import loops as interpreted_loops
+from .. import ccall
 from . import borrow, loopsolve
 from .cache import load_module, structure_key
 from .generate import generate
@@ -22,6 +23,7 @@ def register(functions) -> None:
     from numba.extending import register_jitable
     from .mathlib import install
     install()
+    ccall.install()
     for fn in functions:
         if fn not in _registered:
             register_jitable(fn)
@@ -51,7 +53,7 @@ def build_program(sim) -> Program:
     text, kernels, loops, phg = generate(model, sch.plan, sch, lay,
                                          sim.spec.simulation.solver)
     register(list(JITABLE) + kernels)
-    key = structure_key(text, kernels, [*JITABLE, borrow, loopsolve, interpreted_loops])
+    key = structure_key(text, kernels, [*JITABLE, borrow, ccall, loopsolve, interpreted_loops])
     mod, cached = load_module(text, key, kernels)
     nx = len(lay.X)
     work = np.zeros(nx * 5)

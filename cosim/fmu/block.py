@@ -9,7 +9,7 @@ from pathlib import Path
 from ..diagram import resolve_relative
 from ..block import BASE, CONTINUOUS, RESERVED_NAMES, REQUIRED, Block, Param
 from ..errors import BlockError, DiagramError, InputError, ParameterError, Problem
-from . import limits, unpack
+from . import kernel as fmu_kernel, limits, unpack
 from .api import FmiCallError, FmiInstance, state_refusal
 from .events import ModelExchangeEvents
 from .build import BuildError, ensure_built, is_source_folder
@@ -62,6 +62,7 @@ class FmuBlock(ModelExchangeEvents, Block):
     """
 
     type_name = "fmu"
+    kernel = fmu_kernel.KERNEL
     sample_time = BASE
     initial_inputs = True    # the engine evaluates the drivers' outputs before initialize
     params = (
@@ -233,6 +234,7 @@ class FmuBlock(ModelExchangeEvents, Block):
                 self._me_start(t0)
             self._pull(t0)
             self._fresh = True
+            self._offer_kernel()
         except FmiCallError as e:
             hint = self._setup_hint(e)
             if getattr(e, "multi", False) and self.set_mode == "multi":
@@ -246,6 +248,21 @@ class FmuBlock(ModelExchangeEvents, Block):
         except ParameterError:
             self.terminate()
             raise
+
+    # ---- the accelerated mode (kernel.py) ------------------------------------------------
+    def _offer_kernel(self) -> None:
+        """The kernel form, if this instance has one: the interpreted methods stay."""
+        self._kernel_why = fmu_kernel.refusal(self)
+        if self._kernel_why is None:
+            p, z, self._vr_table = fmu_kernel.kernel_args(self, self._fmi)
+            self.use_kernel(p, z, interpreted=False)
+
+    def kernel_refusal(self) -> str | None:
+        return getattr(self, "_kernel_why", None) or fmu_kernel.refusal(self)
+
+    def kernel_check(self) -> str | None:
+        data = self.kernel_data()
+        return fmu_kernel.failure(self, data[1]) if data else None
 
     def _check_starts(self, ctx) -> None:
         mode = self.limits if self.limits != "auto" else \
@@ -381,6 +398,11 @@ class FmuBlock(ModelExchangeEvents, Block):
             self._next_event = None
             self._updates = 0
 
+    def _input_fill(self, m, given: dict) -> list[float]:
+        """The start values of input port ``m``'s elements (``given``: id(variable) -> the
+        values of params.start)."""
+        return [float(x) for v in m.variables for x in (given.get(id(v)) or start_values(v))]
+
     def _bind_inputs(self) -> None:
         """First evaluation: input elements still NaN (ports.UNDRIVEN) are driven by no
         connection. They get their start values in the port list and are never written;
@@ -390,7 +412,7 @@ class FmuBlock(ModelExchangeEvents, Block):
         driven: dict[str, list[bool]] = {}
         for m in self._in_maps:
             lst = getattr(self, m.name)
-            fill = [float(x) for v in m.variables for x in (given.get(id(v)) or start_values(v))]
+            fill = self._input_fill(m, given)
             idle = [k for k, x in enumerate(lst) if x != x]
             for k in idle:
                 lst[k] = fill[k]

@@ -15,7 +15,7 @@ LAYERS = [
     ("errors", ["cosim.errors"]),
     ("contract", ["cosim.block"]),
     ("leaves", ["cosim.yamlsrc", "cosim.graph", "cosim.solvers", "cosim.loops", "cosim.probe",
-                "cosim.foxglove", "cosim.state"]),
+                "cosim.foxglove", "cosim.state", "cosim.ccall"]),
     ("spec", ["cosim.diagram", "cosim.subsystem", "cosim.schema", "cosim.registry",
               "cosim.instance"]),
     ("model", ["cosim.model", "cosim.elaborate", "cosim.testing", "cosim.fmu"]),

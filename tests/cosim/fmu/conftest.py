@@ -22,8 +22,8 @@ import pytest
 from cosim.fmu.block import FmuBlock
 from cosim.fmu.build import build
 from cosim.testing import harness
-from fmu_helpers import (COMMON_SRC, MOTOR_SRC, PROBE_SRC, PYFMU_SRC, VENDOR_NAMES, WRAPPERS,
-                         copy_motor)
+from fmu_helpers import (COMMON_SRC, MOTOR_SRC, PROBE_SRC, PYFMU_SRC, VENDOR_NAMES,
+                         build_test_fmu, copy_motor)
 
 MISSING_DEP = "wmr_cosim_missing_dep"
 
@@ -31,21 +31,6 @@ MISSING_DEP = "wmr_cosim_missing_dep"
 @pytest.fixture(scope="session")
 def motor(tmp_path_factory) -> SimpleNamespace:
     folder = copy_motor(tmp_path_factory.mktemp("motor") / "dc_motor")
-    fmu2, fmu3 = build(folder)
-    return SimpleNamespace(folder=folder, fmu2=fmu2, fmu3=fmu3)
-
-
-def build_test_fmu(tmp: Path, src: Path, model: str) -> SimpleNamespace:
-    """A test model's folder (modelDescription*.xml, <model>.c, buildDescription.xml) with
-    the generic wrappers of fmus/common, built into FMI 2.0 and 3.0 FMUs under ``tmp``."""
-    folder = tmp / model
-    (folder / "sources").mkdir(parents=True)
-    for name in ("modelDescription.xml", "modelDescription.fmi3.xml"):
-        shutil.copyfile(src / name, folder / name)
-    for name in (f"{model}.c", "buildDescription.xml"):
-        shutil.copyfile(src / name, folder / "sources" / name)
-    for name in WRAPPERS:
-        shutil.copyfile(COMMON_SRC / name, folder / "sources" / name)
     fmu2, fmu3 = build(folder)
     return SimpleNamespace(folder=folder, fmu2=fmu2, fmu3=fmu3)
 

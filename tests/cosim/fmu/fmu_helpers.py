@@ -4,6 +4,9 @@ from __future__ import annotations
 import shutil
 import zipfile
 from pathlib import Path
+from types import SimpleNamespace
+
+from cosim.fmu.build import build
 
 ROOT = Path(__file__).resolve().parents[3]
 MOTOR_SRC = ROOT / "fmus" / "dc_motor"
@@ -47,3 +50,18 @@ def rewrite_fmu(src: Path, dst: Path, **replace: str) -> Path:
                 data = text.encode()
             zout.writestr(item, data)
     return dst
+
+
+def build_test_fmu(tmp: Path, src: Path, model: str) -> SimpleNamespace:
+    """A test model's folder (modelDescription*.xml, <model>.c, buildDescription.xml) with
+    the generic wrappers of fmus/common, built into FMI 2.0 and 3.0 FMUs under ``tmp``."""
+    folder = tmp / model
+    (folder / "sources").mkdir(parents=True)
+    for name in ("modelDescription.xml", "modelDescription.fmi3.xml"):
+        shutil.copyfile(src / name, folder / name)
+    for name in (f"{model}.c", "buildDescription.xml"):
+        shutil.copyfile(src / name, folder / "sources" / name)
+    for name in WRAPPERS:
+        shutil.copyfile(COMMON_SRC / name, folder / "sources" / name)
+    fmu2, fmu3 = build(folder)
+    return SimpleNamespace(folder=folder, fmu2=fmu2, fmu3=fmu3)

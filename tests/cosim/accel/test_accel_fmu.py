@@ -1,0 +1,182 @@
+"""FMUs in the accelerated mode: the FMI C functions called from the compiled step.
+
+Co-simulation and model exchange, FMI 2.0 and 3.0: the traces equal the interpreted ones
+bit for bit; a failing FMI call stops the run naming the block, the call and the time, with
+the trace kept; what the kernel does not cover is named in one line.
+"""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+import yaml
+
+pytest.importorskip("numba")
+
+import cosim  # noqa: E402
+from cosim.errors import InputError, RunError  # noqa: E402
+from cosim.recording import read_signals  # noqa: E402
+from test_accel_core import assert_same  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[3]
+FMU_TESTS = ROOT / "tests" / "cosim" / "fmu"
+sys.path.insert(0, str(FMU_TESTS))
+
+from fmu_helpers import PROBE_SRC, build_test_fmu  # noqa: E402
+
+MOTOR_CS = ROOT / "diagrams" / "fmu" / "rac_afc_harmonic_motor_fmu.yaml"
+MOTOR_ME = ROOT / "diagrams" / "fmu" / "rac_afc_harmonic_motor_fmu_me.yaml"
+
+
+@pytest.fixture(autouse=True)
+def _cache(tmp_path_factory, monkeypatch):
+    monkeypatch.setenv("COSIM_ACCEL_CACHE", str(tmp_path_factory.getbasetemp() / "accel"))
+
+
+@pytest.fixture(scope="module")
+def probe_real(tmp_path_factory):
+    """The probe test model (tests/cosim/fmu/probe) with its Integer and Boolean ports made
+    local variables: Real ports only, so the kernel form takes it."""
+    built = build_test_fmu(tmp_path_factory.mktemp("probe"), PROBE_SRC, "probe")
+    out = {}
+    for v, src in (("2", built.fmu2), ("3", built.fmu3)):
+        dst = src.with_name(f"probe_real{v}.fmu")
+        with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+            for item in zin.infolist():
+                data = zin.read(item.filename)
+                if item.filename == "modelDescription.xml":
+                    data = _real_only(data.decode(), v).encode()
+                zout.writestr(item, data)
+        out[v] = dst
+    return out
+
+
+def _real_only(xml: str, version: str) -> str:
+    import re
+    if version == "2":
+        for name in ("n_in", "n_out", "events", "flag_in", "flag_out"):
+            xml = re.sub(rf'(name="{name}"[^>]*causality=")(input|output)"', r'\1local"', xml)
+        for index in ("15", "16", "18"):
+            xml = re.sub(rf'\s*<Unknown index="{index}"[^/]*/>', "", xml)
+        return xml
+    for name in ("n_in", "n_out", "events", "flag_in", "flag_out"):
+        xml = re.sub(rf'(name="{name}"[^>]*causality=")(input|output)"', r'\1local"', xml)
+    return re.sub(r'\s*<Output valueReference="(13|14|15|17)"[^/]*/>', "", xml)
+
+
+def probe_diagram(folder: Path, fmu: Path, kind: str = "cs", stop: float = 0.2,
+                  start: dict | None = None, **extra) -> Path:
+    """constant 1.5 -> probe.u, the probe recorded; written to folder/probe.yaml."""
+    spec = {"name": "probe-accel",
+            "simulation": {"step": 1e-3, "stop_time": stop, "solver": "rk4"},
+            "blocks": {"src": {"type": "constant", "params": {"value": 1.5}},
+                       "p": {"type": "fmu", "params": {"path": str(fmu), "kind": kind,
+                                                       "start": {"k": 3.0, **(start or {})},
+                                                       **extra}}},
+            "connections": ["src.y -> p.u"],
+            "record": ["p.y", "p.step_out"]}
+    path = folder / "probe.yaml"
+    path.write_text(yaml.safe_dump(spec), encoding="utf-8")
+    return path
+
+
+def run_mode(spec, tmp_path, mode, overrides=()):
+    trace = tmp_path / f"{mode}.mcap"
+    res = cosim.run(str(spec), trace, overrides=[*overrides, f"simulation.mode={mode}"],
+                    writer="inline")
+    return res, read_signals(trace, None)
+
+
+# ---- the same traces ------------------------------------------------------------------------
+@pytest.mark.parametrize("path", [MOTOR_CS, MOTOR_ME], ids=["cs", "me"])
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_motor_fmu_diagram_compiled_equals_interpreted(path, version, tmp_path):
+    sets = ["simulation.stop_time=0.5", f"robot.motor.fmi_version={version}"]
+    _, a = run_mode(str(path), tmp_path, "interpreted", sets)
+    res, b = run_mode(str(path), tmp_path, "accelerated", sets)
+    assert not [w for w in res.result.warnings if "interpreted" in w]
+    assert_same(a, b)      # 1e-12 relative: the harmonic disturbance's sin is numba's
+
+
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_probe_compiled_equals_interpreted(probe_real, version, tmp_path):
+    spec = probe_diagram(tmp_path, probe_real[version])
+    _, a = run_mode(spec, tmp_path, "interpreted")
+    _, b = run_mode(spec, tmp_path, "accelerated")
+    assert_same(a, b, rel=0.0)
+    assert b["/p/y"].fields["value"][-1] != 0.0
+
+
+# ---- errors keep their quality -----------------------------------------------------------------
+@pytest.mark.parametrize("version,call,status", [("2", "fmi2DoStep", "fmi2Error"),
+                                                 ("3", "fmi3DoStep", "fmi3Error")])
+def test_failing_step_names_block_call_and_time_and_keeps_the_trace(probe_real, version, call,
+                                                                    status, tmp_path):
+    spec = probe_diagram(tmp_path, probe_real[version], start={"fail_at": 0.0505})
+    messages = {}
+    for mode in ("interpreted", "accelerated"):
+        trace = tmp_path / f"{mode}.mcap"
+        with pytest.raises(RunError) as e:
+            cosim.run(str(spec), trace, overrides=[f"simulation.mode={mode}"], writer="inline")
+        messages[mode] = str(e.value)
+        sig = read_signals(trace, None)["/p/y"]
+        assert sig.t_ns[-1] == 51_000_000        # recorded up to the failing step
+    text = messages["accelerated"]
+    assert "block 'p'" in text and f"{call} returned {status} at t=0.051 s" in text
+    assert "failure requested at t=0.051" in text     # the FMU's own message
+    assert messages["interpreted"].split(": ", 1)[1] == text.split(": ", 1)[1]
+
+
+def test_an_fmu_the_kernel_does_not_cover_is_named(tmp_path):
+    built = build_test_fmu(tmp_path, PROBE_SRC, "probe")     # Integer and Boolean ports
+    spec = probe_diagram(tmp_path, built.fmu2, optional=True)
+    with pytest.raises(InputError) as e:
+        run_mode(spec, tmp_path, "accelerated")
+    assert "block 'p' (fmu) has no kernel form: ports of type Boolean, Integer" in str(e.value)
+    res, _ = run_mode(spec, tmp_path, "auto")
+    assert any("running interpreted" in w and "Boolean, Integer" in w
+               for w in res.result.warnings)
+
+
+def test_model_exchange_with_events_is_named(probe_real, tmp_path):
+    with pytest.raises(InputError, match="model exchange with event indicators"):
+        run_mode(probe_diagram(tmp_path, probe_real["2"], "me"), tmp_path, "accelerated")
+
+
+def test_isolated_fmu_is_named(probe_real, tmp_path):
+    spec = probe_diagram(tmp_path, probe_real["2"], isolate="process")
+    with pytest.raises(InputError, match="runs in a separate process"):
+        run_mode(spec, tmp_path, "accelerated")
+
+
+def test_cli_exit_code_for_a_refused_fmu(tmp_path):
+    built = build_test_fmu(tmp_path, PROBE_SRC, "probe")
+    path = probe_diagram(tmp_path, built.fmu2, optional=True)
+    r = subprocess.run([sys.executable, "-m", "cosim", "run", str(path), "--accelerated",
+                        "-o", str(tmp_path / "t.mcap")], capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    lines = [x for x in r.stderr.splitlines() if x.strip()]
+    assert len(lines) == 1 and "no kernel form: ports of type" in lines[0], r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_compiled_fmu_calls_reach_the_fmu(probe_real, tmp_path):
+    """The compiled run steps the FMU with its start values: y = k u + x, der(x) = u - a x,
+    k = 3 (params.start), a = 1, u = 1.5: y(0) = 4.5, x(0.2) = 1.5 (1 - exp(-0.2))."""
+    _, b = run_mode(probe_diagram(tmp_path, probe_real["2"]), tmp_path, "accelerated")
+    y = b["/p/y"].fields["value"]
+    assert y[0] == 4.5
+    assert y[-1] == pytest.approx(4.5 + 1.5 * (1 - math.exp(-0.2)), abs=2e-3)
+
+
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_an_fmu_ending_the_run_is_named(probe_real, version, tmp_path):
+    spec = probe_diagram(tmp_path, probe_real[version], start={"stop_at": 0.1})
+    with pytest.raises(RunError) as e:
+        run_mode(spec, tmp_path, "accelerated")
+    assert "the FMU ended the simulation" in str(e.value) and "t=0.1 s" in str(e.value)
+    assert "simulation.mode: interpreted" in str(e.value)
