@@ -1,6 +1,12 @@
 """Accelerated against interpreted mode on the paper's diagrams, in one run.
 
-For RAC, RAC-AFC and RAC-AFC-KF (64 s, 1 ms, bs3, recording off): microseconds per step
+First the engine bench's robot loop (bench/engine_overhead.py: 6 blocks, RK4, 1 ms; its two
+robot blocks in kernel form here): the engine interpreted, accelerated, and the bench's hand
+loop of the same math compiled by numba (the same function the engine bench runs as plain
+Python), with the accelerated/hand ratio (target <= 3x).
+
+Then for RAC, RAC-AFC and RAC-AFC-KF and the motor-FMU RAC-AFC diagrams (co-simulation and
+model exchange; 64 s, 1 ms, bs3, recording off): microseconds per step
 interpreted and accelerated (the compile excluded: it is timed apart), their ratio, the
 compile time cold (an empty cache directory) and cached (a second process would load the
 same file; here a second build in this process, with numba's on-disk cache), and the
@@ -11,7 +17,7 @@ sensors, ``--sweep-time`` s each, 2 workers): wall time interpreted against
 ``cosim sweep --accelerated`` with an empty cache (compile included) and again with the
 cache filled; the metrics agree to 1e-12 relative.
 
-    python bench/accelerated.py [--stop-time 64] [--only rac_afc_kf_constant] [--runs 100]
+    python bench/accelerated.py [--stop-time 64] [--only paper/rac_afc_kf_constant] [--runs 100]
 """
 from __future__ import annotations
 
@@ -19,19 +25,52 @@ import argparse
 import os
 import tempfile
 import time
+import sys
 from pathlib import Path
 
 import cosim
 from cosim.accel import AcceleratedSimulation
 
 ROOT = Path(__file__).resolve().parents[1]
-CASES = ("rac_constant", "rac_afc_constant", "rac_afc_kf_constant")
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+CASES = ("paper/rac_constant", "paper/rac_afc_constant", "paper/rac_afc_kf_constant",
+         "fmu/rac_afc_harmonic_motor_fmu", "fmu/rac_afc_harmonic_motor_fmu_me")
+
+
+def robot_loop(stop: float) -> None:
+    """The engine bench's diagram: interpreted, accelerated, and its hand loop under numba."""
+    import numba
+    import engine_overhead as eo
+
+    h = 1e-3
+    n = int(round(stop / h))
+    model = lambda: cosim.check(cosim.loads(eo.DIAGRAM, "engine-overhead.yaml",  # noqa: E731
+                                            [f"simulation.stop_time={stop}",
+                                             "record.enabled=false"]), registry=eo.registry())
+    sim = cosim.Simulation(model())
+    t0 = time.perf_counter()
+    sim.run()
+    t_int = time.perf_counter() - t0
+    acc = AcceleratedSimulation(model(), announce=False)
+    res = acc.run()
+    assert acc.accelerated, acc.warnings
+    t_acc = res.wall_time - acc.compile_time
+    hand = numba.njit(eo.hand_loop)
+    hand(10, h)                                   # compile
+    t0 = time.perf_counter()
+    pose = hand(n, h)
+    t_hand = time.perf_counter() - t0
+    diff = max(abs(a - b) for a, b in zip(pose, acc.buffer("plant", "pose")))
+    print(f"robot loop ({n} steps, 6 blocks, rk4): interpreted {t_int / n * 1e6:.2f} us/step, "
+          f"accelerated {t_acc / n * 1e6:.3f}, numba hand loop {t_hand / n * 1e6:.3f}: "
+          f"accelerated/hand {t_acc / t_hand:.2f}x (target <= 3x), interpreted/accelerated "
+          f"{t_int / t_acc:.1f}x; max |pose difference| {diff:.1e}")
 
 
 def per_step(model, accelerated: bool):
     sim = (AcceleratedSimulation(model, announce=False) if accelerated
            else cosim.Simulation(model))
-    pose = sim.buffer("plant", "pose")
+    pose = sim.buffer("robot.plant", "pose")
     res = sim.run()
     compile_s = getattr(sim, "compile_time", 0.0)
     return (res.wall_time - compile_s) / res.steps * 1e6, compile_s, list(pose), sim
@@ -45,19 +84,20 @@ def main() -> None:
     ap.add_argument("--sweep-time", type=float, default=10.0)
     args = ap.parse_args()
     os.environ["COSIM_ACCEL_CACHE"] = tempfile.mkdtemp(prefix="cosim-accel-bench-")
-    print(f"{'diagram':<22} {'interp us/step':>14} {'accel us/step':>13} {'ratio':>7} "
+    robot_loop(min(args.stop_time, 60.0))
+    print(f"{'diagram':<36} {'interp us/step':>14} {'accel us/step':>13} {'ratio':>7} "
           f"{'compile cold s':>14} {'cached s':>9} {'max |dpose|':>11}")
     for case in args.only or CASES:
         sets = [f"simulation.stop_time={args.stop_time}", "record.enabled=false"]
-        load = lambda: cosim.check(str(ROOT / "diagrams/paper" / f"{case}.yaml"), sets)  # noqa: E731
+        load = lambda: cosim.check(str(ROOT / "diagrams" / f"{case}.yaml"), sets)  # noqa: E731
         ti, _, pi, _ = per_step(load(), False)
-        _, cold, _, _ = per_step(cosim.check(str(ROOT / "diagrams/paper" / f"{case}.yaml"),
+        _, cold, _, _ = per_step(cosim.check(str(ROOT / "diagrams" / f"{case}.yaml"),
                                              [sets[0].replace(str(args.stop_time), "0.01"),
                                               sets[1]]), True)
         ta, cached, pa, sim = per_step(load(), True)
         assert sim.accelerated, f"{case} did not compile: {sim.warnings}"
         dmax = max(abs(a - b) for a, b in zip(pi, pa))
-        print(f"{case:<22} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {cold:14.2f} {cached:9.2f} "
+        print(f"{case:<36} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {cold:14.2f} {cached:9.2f} "
               f"{dmax:11.2e}")
 
     if args.runs:
@@ -67,11 +107,13 @@ def main() -> None:
 SWEEP = """
 name: bench_mc
 diagram: {diagram}
-set: {{simulation.stop_time: {stop}, lrf.noise_std: [0.02], cam.noise_std: [0.05, 0.05, 0.02]}}
+set: {{simulation.stop_time: {stop}, robot.lrf.noise_std: [0.02],
+       robot.cam.noise_std: [0.05, 0.05, 0.02]}}
 repeat: {runs}
 seed: 1
 metrics:
-  kf_plant_mm: 1e3 * mean(hypot(plant.pose[0] - kf.pose[0], plant.pose[1] - kf.pose[1]))
+  kf_plant_mm: 1e3 * mean(hypot(robot.plant.pose[0] - controller.kf.pose[0],
+                                robot.plant.pose[1] - controller.kf.pose[1]))
 """
 
 

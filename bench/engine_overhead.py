@@ -22,9 +22,35 @@ import time
 
 import cosim
 from cosim import Block, Param, Port, Registry, Simulation
+from cosim.block import Kernel
 
 R, W, L, K = 2.0, 0.5, 0.2, 3.0
 FAST = True  # the bench's own blocks use the contract's fast style (closures); see main()
+
+
+def unicycle_output(t, p, x, z, u, y):
+    """Kernel form (bench/accelerated.py compiles it): pose and look-ahead point."""
+    pose, point = y
+    pose[0], pose[1], pose[2] = x[0], x[1], x[2]
+    point[0] = x[0] + p[0] * math.cos(x[2])
+    point[1] = x[1] + p[0] * math.sin(x[2])
+
+
+def unicycle_derivatives(t, p, x, z, u, dx):
+    v = u[0][0]
+    dx[0] = v * math.cos(x[2])
+    dx[1] = v * math.sin(x[2])
+    dx[2] = u[0][1]
+
+
+def tracker_output(t, p, x, z, u, y):
+    """Kernel form: [v, w] = J(phi)^-1 (v_ref + k e)."""
+    e, vr, pose = u
+    ux = vr[0] + p[0] * e[0]
+    uy = vr[1] + p[0] * e[1]
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    y[0][0] = c * ux + s * uy
+    y[0][1] = (-s * ux + c * uy) / p[1]
 
 
 class Unicycle(Block):
@@ -42,9 +68,11 @@ class Unicycle(Block):
     params = (Param("l", kind="float", default=L, doc="look-ahead distance"),
               Param("x0", kind="vector", default=[R + 0.3, -0.2, 1.2], size=3, doc="initial pose"))
     n_states = 3
+    kernel = Kernel(output=unicycle_output, derivatives=unicycle_derivatives)
 
     def initialize(self, ctx):
         self.x[:] = self.x0
+        self.use_kernel([self.l], interpreted=False)      # the accelerated mode's form
         if FAST:
             self.output, self.derivatives = self._fast()
 
@@ -96,8 +124,10 @@ class Tracker(Block):
     outputs = (Port("cmd", size=2),)
     params = (Param("k", kind="float", default=K,
                     doc="gain"), Param("l", kind="float", default=L, doc="look-ahead"))
+    kernel = Kernel(output=tracker_output)
 
     def initialize(self, ctx):
+        self.use_kernel([self.k, self.l], interpreted=False)
         if FAST:
             self.output = self._fast()
 
