@@ -100,8 +100,32 @@ def main() -> None:
         print(f"{case:<36} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {cold:14.2f} {cached:9.2f} "
               f"{dmax:11.2e}")
 
+    startup("paper/rac_afc_kf_constant")
     if args.runs:
         sweep(args.runs, args.sweep_time)
+
+
+def startup(case: str, repeats: int = 3) -> None:
+    """A second run's start: `cosim run` of a 10 ms run in a fresh process, interpreted and
+    accelerated with the cache filled (best of ``repeats``): the difference is numba's import
+    and the cached module's load."""
+    import subprocess
+    path = str(ROOT / "diagrams" / f"{case}.yaml")
+    out = tempfile.mkdtemp(prefix="cosim-accel-start-")
+    wall = {}
+    for mode in ("accelerated", "interpreted", "accelerated"):   # the first fills the cache
+        best = float("inf")
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "cosim", "run", path, "-o", f"{out}/t.mcap",
+                            "--set", "simulation.stop_time=0.01", "--set",
+                            f"simulation.mode={mode}"], check=True, capture_output=True)
+            best = min(best, time.perf_counter() - t0)
+        wall[mode] = best
+    print(f"second run's start ({case}, 10 ms run, fresh process, best of {repeats}): "
+          f"interpreted {wall['interpreted']:.2f} s, accelerated (cached) "
+          f"{wall['accelerated']:.2f} s: {wall['accelerated'] - wall['interpreted']:+.2f} s "
+          f"(target within 1 s)")
 
 
 SWEEP = """

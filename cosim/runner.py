@@ -71,7 +71,7 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
     ``checkpoint``: a :class:`cosim.checkpoint.Checkpointing` (write, resume, start from).
     """
     every = record_every(model)
-    sim = make_simulation(model, every)
+    sim = make_simulation(model, every, announce=progress or process)  # a sweep's workers: quiet
     if checkpoint is not None:
         checkpoint.attach(model, sim)
     session = None
@@ -154,13 +154,14 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
                       getattr(sim, "stop_signal", None))
 
 
-def make_simulation(model: Model, every: int = 1) -> Simulation:
-    """The master for ``simulation.mode``: interpreted, or compiled (auto / accelerated)."""
+def make_simulation(model: Model, every: int = 1, announce: bool = True) -> Simulation:
+    """The master for ``simulation.mode``: interpreted, or compiled (auto / accelerated;
+    ``announce``: print the compile time)."""
     mode = model.spec.simulation.mode
     if mode == "interpreted":
         return Simulation(model, record_every=every)
     from .accel import AcceleratedSimulation
-    return AcceleratedSimulation(model, record_every=every, mode=mode)
+    return AcceleratedSimulation(model, record_every=every, mode=mode, announce=announce)
 
 
 def sibling(path: str, what: str) -> str:

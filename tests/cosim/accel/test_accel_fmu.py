@@ -44,19 +44,25 @@ def probe_real(tmp_path_factory):
     built = build_test_fmu(tmp_path_factory.mktemp("probe"), PROBE_SRC, "probe")
     out = {}
     for v, src in (("2", built.fmu2), ("3", built.fmu3)):
-        dst = src.with_name(f"probe_real{v}.fmu")
-        with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
-            for item in zin.infolist():
-                data = zin.read(item.filename)
-                if item.filename == "modelDescription.xml":
-                    data = _real_only(data.decode(), v).encode()
-                zout.writestr(item, data)
-        out[v] = dst
+        for events in (False, True):
+            dst = src.with_name(f"probe_real{v}{'e' if events else ''}.fmu")
+            with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+                for item in zin.infolist():
+                    data = zin.read(item.filename)
+                    if item.filename == "modelDescription.xml":
+                        data = _real_only(data.decode(), v, events).encode()
+                    zout.writestr(item, data)
+            out[v + ("e" if events else "")] = dst
     return out
 
 
-def _real_only(xml: str, version: str) -> str:
+def _real_only(xml: str, version: str, events: bool) -> str:
+    """Integer/Boolean ports made local; unless ``events``, the event indicator undeclared
+    (threshold 1e30: it never crosses), so model exchange runs compiled too."""
     import re
+    if not events:
+        xml = xml.replace('numberOfEventIndicators="1"', 'numberOfEventIndicators="0"')
+        xml = re.sub(r'\s*<EventIndicator valueReference="19"/>', "", xml)
     if version == "2":
         for name in ("n_in", "n_out", "events", "flag_in", "flag_out"):
             xml = re.sub(rf'(name="{name}"[^>]*causality=")(input|output)"', r'\1local"', xml)
@@ -102,9 +108,10 @@ def test_motor_fmu_diagram_compiled_equals_interpreted(path, version, tmp_path):
     assert_same(a, b)      # 1e-12 relative: the harmonic disturbance's sin is numba's
 
 
+@pytest.mark.parametrize("kind", ["cs", "me"])
 @pytest.mark.parametrize("version", ["2", "3"])
-def test_probe_compiled_equals_interpreted(probe_real, version, tmp_path):
-    spec = probe_diagram(tmp_path, probe_real[version])
+def test_probe_compiled_equals_interpreted(probe_real, kind, version, tmp_path):
+    spec = probe_diagram(tmp_path, probe_real[version], kind)
     _, a = run_mode(spec, tmp_path, "interpreted")
     _, b = run_mode(spec, tmp_path, "accelerated")
     assert_same(a, b, rel=0.0)
@@ -142,9 +149,27 @@ def test_an_fmu_the_kernel_does_not_cover_is_named(tmp_path):
                for w in res.result.warnings)
 
 
-def test_model_exchange_with_events_is_named(probe_real, tmp_path):
-    with pytest.raises(InputError, match="model exchange with event indicators"):
-        run_mode(probe_diagram(tmp_path, probe_real["2"], "me"), tmp_path, "accelerated")
+@pytest.mark.parametrize("version,call", [("2", "fmi2GetDerivatives"),
+                                          ("3", "fmi3GetContinuousStateDerivatives")])
+def test_failing_derivatives_name_the_call(probe_real, version, call, tmp_path):
+    spec = probe_diagram(tmp_path, probe_real[version], "me", start={"fail_at": 0.0505})
+    messages = {}
+    for mode in ("interpreted", "accelerated"):
+        with pytest.raises(RunError) as e:
+            run_mode(spec, tmp_path, mode)
+        messages[mode] = str(e.value)
+    assert f"block 'p'" in messages["accelerated"]
+    assert f"{call} returned fmi{version}Error at t=0.0505 s" in messages["accelerated"]
+    assert messages["interpreted"].split(": ", 1)[1] == messages["accelerated"].split(": ", 1)[1]
+
+
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_model_exchange_with_events_is_named(probe_real, version, tmp_path):
+    spec = probe_diagram(tmp_path, probe_real[version + "e"], "me")
+    with pytest.raises(InputError, match="no kernel form: model exchange with event indicators"):
+        run_mode(spec, tmp_path, "accelerated")
+    res, _ = run_mode(spec, tmp_path, "auto")
+    assert any("running interpreted" in w for w in res.result.warnings)
 
 
 def test_isolated_fmu_is_named(probe_real, tmp_path):
