@@ -1,15 +1,15 @@
 """Helpers shared by the linear blocks (state space and transfer functions, s and z).
 
 Checks of (A, B, C, D) and of transfer-function coefficients, the realisation of a
-transfer function (scipy.signal.tf2ss) and the per-step product ``rows @ z`` in plain
-Python over the non-zero entries only, which beats numpy (and list comprehensions) for the
-few states these blocks have.
+transfer function (scipy.signal.tf2ss) and the kernels: the per-step matrix rows in plain
+floats over the non-zero entries only, which beats numpy for the few states these blocks
+have (the same functions interpreted and compiled).
 """
 from __future__ import annotations
 
 from dataclasses import replace
 
-from cosim.block import INHERIT, Param, Port
+from cosim.block import INHERIT, Param, Port, jitable
 from cosim.errors import ParameterError
 
 STATE_SPACE_PORTS_AND_PARAMS = (
@@ -89,24 +89,8 @@ def realise(num: list[float], den: list[float]):
 
 
 def sparse_rows(M) -> tuple:
-    """The rows of M for ``product``: tuples of (column, coefficient) of non-zero entries."""
+    """The rows of M as tuples of (column, coefficient) of its non-zero entries."""
     return tuple(tuple((j, c) for j, c in enumerate(row) if c != 0.0) for row in M)
-
-
-def stacked(left, right) -> tuple:
-    """Sparse rows of [left | right], for ``product(rows, x + u)``."""
-    return sparse_rows([list(a) + list(b) for a, b in zip(left, right)])
-
-
-def product(rows, z) -> list[float]:
-    """rows @ z for sparse rows (see ``stacked``)."""
-    out = []
-    for row in rows:
-        acc = 0.0
-        for j, c in row:
-            acc += c * z[j]
-        out.append(acc)
-    return out
 
 
 def dense_params(A, B, C, D) -> list[float]:
@@ -117,33 +101,48 @@ def dense_params(A, B, C, D) -> list[float]:
     return [float(n), float(m), float(p)] + ab + cd
 
 
+@jitable
+def affine_row(p, o, w, n, s, v, r):
+    """Row r of the matrix at p[o:] (w = n + m columns) times [s[0:n]; v], over its
+    non-zero entries, summed from 0.0."""
+    acc = 0.0
+    for j in range(w):
+        c = p[o + r * w + j]
+        if c != 0.0:
+            acc += c * (s[j] if j < n else v[j - n])
+    return acc
+
+
 def linear_output(t, p, x, z, u, y):
-    """Kernel: y = [C|D] [x; u] over the non-zero entries, summed from 0.0 (as ``product``)."""
+    """Kernel: y = [C|D] [x; u]."""
     n, m, q = int(p[0]), int(p[1]), int(p[2])
-    w = n + m
-    base = 3 + n * w
-    out, v = y[0], u[0]
+    out = y[0]
     for r in range(q):
-        acc = 0.0
-        for j in range(w):
-            c = p[base + r * w + j]
-            if c != 0.0:
-                acc += c * (x[j] if j < n else v[j - n])
-        out[r] = acc
+        out[r] = affine_row(p, 3 + n * (n + m), n + m, n, x, u[0], r)
 
 
 def linear_derivatives(t, p, x, z, u, dx):
-    """Kernel: dx = [A|B] [x; u] over the non-zero entries, summed from 0.0."""
+    """Kernel: dx = [A|B] [x; u]."""
     n, m = int(p[0]), int(p[1])
-    w = n + m
-    v = u[0]
     for r in range(n):
-        acc = 0.0
-        for j in range(w):
-            c = p[3 + r * w + j]
-            if c != 0.0:
-                acc += c * (x[j] if j < n else v[j - n])
-        dx[r] = acc
+        dx[r] = affine_row(p, 3, n + m, n, x, u[0], r)
+
+
+def discrete_output(t, p, x, z, u, y):
+    """Kernel: y[k] = [C|D] [x[k]; u[k]], the state x[k] in z[0:n]."""
+    n, m, q = int(p[0]), int(p[1]), int(p[2])
+    out = y[0]
+    for r in range(q):
+        out[r] = affine_row(p, 3 + n * (n + m), n + m, n, z, u[0], r)
+
+
+def discrete_update(t, p, x, z, u, y):
+    """Kernel: x[k+1] = [A|B] [x[k]; u[k]], computed into z[n:2n], then copied."""
+    n, m = int(p[0]), int(p[1])
+    for r in range(n):
+        z[n + r] = affine_row(p, 3, n + m, n, z, u[0], r)
+    for r in range(n):
+        z[r] = z[n + r]
 
 
 def _strip(coeffs: list[float]) -> list[float]:
@@ -161,12 +160,10 @@ class LinearSystem:
     """
 
     def _set_system(self, A, B, C, D) -> None:
-        """Store the system as the sparse rows of [A|B] and [C|D] (or C) the steps use."""
+        """Store the system as the kernel's parameters (``dense_params``) and its sizes."""
         self._dense = dense_params(A, B, C, D)
         self._n, self._m, self._p = len(A), len(D[0]), len(D)
         self._feedthrough = any_nonzero(D)
-        self._AB = stacked(A, B)
-        self._CD = stacked(C, D) if self._feedthrough else sparse_rows(C)
 
     def port_specs(self):
         u = replace(self.inputs[0], size=self._m, feedthrough=self._feedthrough)

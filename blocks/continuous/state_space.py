@@ -1,10 +1,10 @@
 """Continuous-time linear state-space system."""
 from __future__ import annotations
 
-from cosim.block import CONTINUOUS, Block, Kernel
+from cosim.block import CONTINUOUS, Block, Kernel, kernel_slot
 
 from .linear import (STATE_SPACE_PORTS_AND_PARAMS, LinearSystem, check_state_space,
-                     check_vector_length, linear_derivatives, linear_output, product)
+                     check_vector_length, linear_derivatives, linear_output)
 
 
 class StateSpace(LinearSystem, Block):
@@ -31,12 +31,7 @@ class StateSpace(LinearSystem, Block):
         self.use_kernel(self._dense)
         self.output(0.0)
 
-    def output(self, t: float) -> None:
-        z = self.x + self.u if self._feedthrough else self.x
-        self.y[:] = product(self._CD, z)
-
-    def derivatives(self, t: float):
-        return product(self._AB, self.x + self.u)
+    output = kernel_slot   # the kernel's, from initialize
 
 
 StateSpace.kernel = Kernel(output=linear_output, derivatives=linear_derivatives)

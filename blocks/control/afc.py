@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
 
-from cosim.block import BASE, CONTINUOUS, Block, Kernel, Param, Port, jitable
+from cosim.block import BASE, CONTINUOUS, Block, Kernel, Param, Port, jitable, kernel_slot
 from cosim.errors import ParameterError
 
 from blocks.robot.model import RobotModel
@@ -14,22 +15,61 @@ IN_LOW, IN_HIGH = 0.4, 1.4
 """Bounds of eq 15 on IN, as fractions of diag(M_red)."""
 
 
-class InertiaClip:
-    """Eq 15's bounds on an input IN: clip [IN_r, IN_l] to [lo, hi], warn once (RAC and AFC)."""
+@jitable
+def clip_inertia(z, o, lo, hi, inr, inl):
+    """Eq 15's bounds on an input IN: [IN_r, IN_l] clipped to [lo, hi]; the first pair out
+    of bounds is recorded in z[o:o+3] (flag, IN_r, IN_l) for :class:`ClipWarning`."""
+    if lo <= inr <= hi and lo <= inl <= hi:
+        return inr, inl
+    if z[o] == 0.0:
+        z[o] = 1.0
+        z[o + 1] = inr
+        z[o + 2] = inl
+    return min(max(inr, lo), hi), min(max(inl, lo), hi)
 
-    def __init__(self, who: str, lo: float, hi: float, warn) -> None:
-        self.who, self.lo, self.hi, self._warn = who, lo, hi, warn
-        self._warned = False
 
-    def __call__(self, inr: float, inl: float) -> tuple[float, float]:
-        lo, hi = self.lo, self.hi
-        if lo <= inr <= hi and lo <= inl <= hi:
-            return inr, inl
-        if not self._warned:
-            self._warned = True
-            self._warn(f"{self.who} inertia input [{inr:g}, {inl:g}] outside eq 15's bounds "
-                       f"[{lo:.4g}, {hi:.4g}] kg m^2: clipped (warned once)")
-        return min(max(inr, lo), hi), min(max(inl, lo), hi)
+class ClipWarning:
+    """The one warning of an input IN clipped by eq 15 (RAC and AFC), from what
+    :func:`clip_inertia` recorded in the kernel's z at offset o: said once, in both modes
+    (compiled: from the block's kernel_check after a chunk; interpreted: after the call)."""
+
+    def __init__(self, who: str, lo: float, hi: float, warn, z: list, o: int) -> None:
+        self.who, self.lo, self.hi, self.warn, self.z, self.o = who, lo, hi, warn, z, o
+        self.warned = False
+
+    def __call__(self) -> None:
+        z, o = self.z, self.o
+        if z[o] == 1.0 and not self.warned:
+            self.warned = True
+            self.warn(f"{self.who} inertia input [{z[o + 1]:g}, {z[o + 2]:g}] outside eq "
+                      f"15's bounds [{self.lo:.4g}, {self.hi:.4g}] kg m^2: clipped "
+                      f"(warned once)")
+
+    def after(self, fn):
+        """``fn(t)`` (an interpreted kernel call), then the warning if it clipped."""
+        z, o = self.z, self.o
+
+        def call(t: float) -> None:
+            fn(t)
+            if z[o] == 1.0 and not self.warned:
+                self()
+        return call
+
+
+def fixed_inertia(block) -> list[float]:
+    """[IN_r, IN_l] of inertia_source model or constant (input: zeros, unused)."""
+    src = block.inertia_source
+    return (list(block.model.diagonal) if src == "model" else
+            list(block.inertia_value) if src == "constant" else [0.0, 0.0])
+
+
+def watch_clip(block, who: str, lo: float, hi: float, warn, o: int, methods) -> None:
+    """After use_kernel: the block's ClipWarning over its kernel z, and (input IN only) its
+    interpreted ``methods`` wrapped to say it."""
+    block.clip_warning = w = ClipWarning(who, lo, hi, warn, block.kernel_data()[1], o)
+    if block.inertia_source == "input":
+        for name in methods:
+            setattr(block, name, w.after(getattr(block, name)))
 
 
 class Afc(Block):
@@ -100,7 +140,7 @@ class Afc(Block):
                                  "exactly)", "filter_time_constant")
         if self._delayed:               # only the delayed form is discrete and has an update
             self.sample_time = BASE
-            self.update = self._latch
+            self.update = types.MethodType(kernel_slot, self)
 
     def port_specs(self):
         if not self._delayed:
@@ -110,42 +150,22 @@ class Afc(Block):
             self.outputs
 
     def initialize(self, ctx) -> None:
-        self._in = (self.model.diagonal if self.inertia_source == "model"
-                    else list(self.inertia_value))
-        self._use_input = self.inertia_source == "input"
-        self._clip = InertiaClip("AFC", self._lo, self._hi, ctx.warn)
+        inertia = fixed_inertia(self)
         tf = self.filter_time_constant
-        self._alpha = 1.0 - math.exp(-ctx.period / tf) if tf > 0.0 else 1.0
-        self._est = [0.0, 0.0]
-        self._inv_kt = 1.0 / self.kt
+        alpha = 1.0 - math.exp(-ctx.period / tf) if tf > 0.0 else 1.0
         # no output(0.0) here: the inputs (e.g. a fuzzy IN) are computed in the first step
+        # p: [delayed, 1/kt, alpha, IN_r, IN_l, input IN, lo, hi];
+        # z: the delayed form's estimate (2), the clip record (3)
+        self.use_kernel([float(self._delayed), 1.0 / self.kt, alpha, *inertia,
+                         float(self.inertia_source == "input"), self._lo, self._hi],
+                        [0.0] * 5)
+        watch_clip(self, "AFC", self._lo, self._hi, ctx.warn, 2,
+                   ("output", "update") if self._delayed else ("output",))
 
-        if not self._use_input:  # the clip's warning is Python: an input IN stays interpreted
-            self.use_kernel([float(self._delayed), self._inv_kt, self._alpha, *self._in],
-                            self._est)
+    output = kernel_slot   # the kernel's, from initialize (update too, delayed form)
 
-    def _inertia(self) -> tuple[float, float]:
-        if not self._use_input:
-            return self._in
-        return self._clip(*self.inertia)
-
-    def _raw_estimate(self) -> tuple[float, float]:
-        inr, inl = self._inertia()
-        tm, acc = self.torque_meas, self.wheel_accel
-        return tm[0] - inr * acc[0], tm[1] - inl * acc[1]
-
-    def output(self, t: float) -> None:
-        if self._delayed:
-            dr, dl = self._est
-        else:
-            dr, dl = self._raw_estimate()
-        afc_torque(self._inv_kt, self.torque_cmd, dr, dl, self.torque, self.current_cmd,
-                   self.disturbance_est)
-
-    def _latch(self, t: float) -> None:
-        """update(t) of the delayed form: the estimate from the measurements at t."""
-        dr, dl = self._raw_estimate()
-        afc_filter(self._est, self._alpha, dr, dl)
+    def kernel_check(self) -> None:
+        self.clip_warning()
 
 
 @jitable
@@ -167,20 +187,31 @@ def afc_filter(est, a, dr, dl):
     est[1] += a * (dl - est[1])
 
 
+@jitable
+def afc_raw(p, z, u):
+    """tau_d* = tau_meas - IN theta_ddot_meas (eq 14), IN fixed or the clipped input."""
+    if p[5] == 1.0:
+        inr, inl = clip_inertia(z, 2, p[6], p[7], u[3][0], u[3][1])
+    else:
+        inr, inl = p[3], p[4]
+    tm, acc = u[1], u[2]
+    return tm[0] - inr * acc[0], tm[1] - inl * acc[1]
+
+
 def afc_output(t, p, x, z, u, y):
-    """Kernel: p = [delayed, 1/kt, alpha, IN_r, IN_l]; z = the delayed form's estimate."""
+    """Kernel: p = [delayed, 1/kt, alpha, IN_r, IN_l, input IN, lo, hi]; z = the delayed
+    form's estimate, the clip record."""
     if p[0] == 1.0:
         dr, dl = z[0], z[1]
     else:
-        tm, acc = u[1], u[2]
-        dr, dl = tm[0] - p[3] * acc[0], tm[1] - p[4] * acc[1]
+        dr, dl = afc_raw(p, z, u)
     afc_torque(p[1], u[0], dr, dl, y[0], y[1], y[2])
 
 
 def afc_update(t, p, x, z, u, y):
     """Kernel: the delayed form latches the estimate from the measurements at t (eq 30)."""
-    tm, acc = u[1], u[2]
-    afc_filter(z, p[2], tm[0] - p[3] * acc[0], tm[1] - p[4] * acc[1])
+    dr, dl = afc_raw(p, z, u)
+    afc_filter(z, p[2], dr, dl)
 
 
 Afc.kernel = Kernel(output=afc_output, update=afc_update)

@@ -2,11 +2,9 @@
 from __future__ import annotations
 
 import math
-from bisect import bisect_right
-
 import numpy as np
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable, kernel_slot
 from cosim.errors import ParameterError
 
 PHI_BOUNDS = (-6.7, -4.8, -3.3, -1.9, -0.45, 1.0)
@@ -33,60 +31,90 @@ def triangles(bounds) -> np.ndarray:
     return np.array([(feet[i], peaks[i], feet[i + 2]) for i in range(len(peaks))])
 
 
-def tri(y, a, b, c):
-    """Triangular membership of y in (a, b, c) (a < b < c); numpy broadcasting."""
-    y = np.asarray(y, dtype=float)
-    return np.clip(np.minimum((y - a) / (b - a), (c - y) / (c - b)), 0.0, 1.0)
+@jitable
+def membership(y, a, b, c):
+    """Triangular membership of the float y in (a, b, c) (a < b < c)."""
+    m = min((y - a) / (b - a), (c - y) / (c - b))
+    return 0.0 if m < 0.0 else (1.0 if m > 1.0 else m)
 
 
-def centroid(weights, out_sets: np.ndarray, lo: float, hi: float) -> np.ndarray:
-    """Exact centroids (eq 16) of max_i min(w_i, tri_i(y)) over [lo, hi], one per row.
+@jitable
+def rule_weight(p, o_in, u, s_out, side):
+    """Strength of output set s_out (side 1: IN_R, 2: IN_L): max over the RULES that name
+    it of the membership of u in their input set (min implication, max aggregation)."""
+    w = 0.0
+    for rule in RULES:
+        if rule[side] == s_out:
+            k = o_in + 3 * rule[0]
+            w = max(w, membership(u, p[k], p[k + 1], p[k + 2]))
+    return w
 
-    weights: [N, n_sets] rule strengths per output set. The aggregate is the max/min of
-    lines (rising and falling edges, the levels w_i, zero), so its breakpoints are
-    intersections of two of those lines; between them it is linear and the integrals of
-    eq 16 have closed forms. Intersections that are no breakpoint only split a segment.
+
+@jitable
+def clipped(p, o, w, y):
+    """min(w, tri_o(y)): one rule's clipped output set, the set's corners at p[o:o+3]."""
+    return min(w, membership(y, p[o], p[o + 1], p[o + 2]))
+
+
+@jitable
+def moments(x1, x2, m1, m2):
+    """Area and first moment of the line from (x1, m1) to (x2, m2) (eq 16's integrals)."""
+    dx = x2 - x1
+    return dx * (m1 + m2) / 2, dx * (m1 * (2 * x1 + x2) + m2 * (x1 + 2 * x2)) / 6
+
+
+@jitable
+def piece(p, o, w, x1, xk, x2):
+    """Area and moment of min(w, tri_o) over [x1, x2], linear on each side of xk."""
+    xk = min(max(xk, x1), x2)
+    m1, mk, m2 = clipped(p, o, w, x1), clipped(p, o, w, xk), clipped(p, o, w, x2)
+    a1, s1 = moments(x1, xk, m1, mk)
+    a2, s2 = moments(xk, x2, mk, m2)
+    return a1 + a2, s1 + s2
+
+
+@jitable
+def centroid(p, o_in, o_out, u, side):
+    """Eq 16, exactly: the centroid of max_i min(w_i, tri_i(y)) over Table 2's universe.
+
+    The five output triangles have their feet at the neighbouring peaks, so between two
+    peaks only two sets are non-zero: the falling one, min(w_i, fall_i), non-increasing,
+    and the rising one, min(w_i+1, rise_i+1), non-decreasing. The aggregate is the first
+    up to the point where they cross, the second after it, and each is linear on both
+    sides of the point where its edge meets its level: closed-form integrals per piece.
     """
-    w = np.atleast_2d(np.asarray(weights, dtype=float))
-    n = w.shape[0]
-    a, b, c = out_sets[:, 0], out_sets[:, 1], out_sets[:, 2]
-    edge_p = np.concatenate([1.0 / (b - a), -1.0 / (c - b), [0.0]])
-    edge_q = np.concatenate([-a / (b - a), c / (c - b), [0.0]])
-    p = np.concatenate([np.broadcast_to(edge_p, (n, edge_p.size)), np.zeros_like(w)], axis=1)
-    q = np.concatenate([np.broadcast_to(edge_q, (n, edge_q.size)), w], axis=1)
-    dp = p[:, :, None] - p[:, None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cross = (q[:, None, :] - q[:, :, None]) / dp
-    cross = np.where(np.isfinite(cross), np.clip(cross, lo, hi), lo).reshape(n, -1)
-    ends = np.broadcast_to([lo, hi], (n, 2))
-    knots = np.sort(np.concatenate([ends, cross], axis=1), axis=1)
-    mu = np.minimum(w[:, :, None], tri(knots[:, None, :], a[:, None], b[:, None],
-                                       c[:, None])).max(axis=1)
-    x1, x2, m1, m2 = knots[:, :-1], knots[:, 1:], mu[:, :-1], mu[:, 1:]
-    area = np.sum((x2 - x1) * (m1 + m2), axis=1) / 2
-    if np.any(area <= 0.0):
-        raise ValueError("no rule fires: the aggregated output set is empty")
-    moment = np.sum((x2 - x1) * (m1 * (2 * x1 + x2) + m2 * (x1 + 2 * x2)), axis=1) / 6
+    area, moment = 0.0, 0.0
+    w0 = rule_weight(p, o_in, u, 0, side)
+    a, b = p[o_out], p[o_out + 1]                       # outer left: set 0 rises
+    da, dm = piece(p, o_out, w0, a, a + w0 * (b - a), b)
+    area, moment = area + da, moment + dm
+    wi = w0
+    for i in range(4):
+        oi, oj = o_out + 3 * i, o_out + 3 * i + 3
+        wj = rule_weight(p, o_in, u, i + 1, side)
+        lo, hi = p[oi + 1], p[oj + 1]                   # the two peaks
+        if wi >= 0.5 and wj >= 0.5:
+            cross = (lo + hi) / 2                       # the edges cross at 1/2
+        elif wi <= wj:
+            cross = lo + wi * (hi - lo)                 # the rising edge reaches w_i
+        else:
+            cross = hi - wj * (hi - lo)                 # the falling edge reaches w_j
+        da, dm = piece(p, oi, wi, lo, hi - wi * (hi - lo), cross)
+        area, moment = area + da, moment + dm
+        da, dm = piece(p, oj, wj, cross, lo + wj * (hi - lo), hi)
+        area, moment = area + da, moment + dm
+        wi = wj
+    o4 = o_out + 12                                     # outer right: set 4 falls
+    b, c = p[o4 + 1], p[o4 + 2]
+    da, dm = piece(p, o4, wi, b, c - wi * (c - b), c)
+    area, moment = area + da, moment + dm
+    if area <= 0.0:                                     # no rule fires: not a number
+        return math.nan
     return moment / area
 
 
-def infer(phi_deg, in_sets: np.ndarray, out_sets: np.ndarray, lo: float, hi: float):
-    """(IN_R, IN_L) arrays for headings in the unit of in_sets: min implication, max aggregation.
-
-    phi is saturated at the outer sets' peaks (the outer sets act as shoulders).
-    """
-    phi = np.clip(np.atleast_1d(np.asarray(phi_deg, dtype=float)), in_sets[0, 1],
-                  in_sets[-1, 1])
-    mu = tri(phi[:, None], in_sets[:, 0], in_sets[:, 1], in_sets[:, 2])
-    w_r = np.zeros((phi.size, len(out_sets)))
-    w_l = np.zeros_like(w_r)
-    for s_phi, s_r, s_l in RULES:
-        w_r[:, s_r] = np.maximum(w_r[:, s_r], mu[:, s_phi])
-        w_l[:, s_l] = np.maximum(w_l[:, s_l], mu[:, s_phi])
-    return centroid(w_r, out_sets, lo, hi), centroid(w_l, out_sets, lo, hi)
-
-
-def wrap_deg(phi_deg: float) -> float:
+@jitable
+def wrap_deg(phi_deg):
     """Wrap an angle in degrees to (-180, 180]."""
     w = phi_deg - 360.0 * math.floor((phi_deg + 180.0) / 360.0)
     return 180.0 if w == -180.0 else w
@@ -145,65 +173,104 @@ class FuzzyInertia(Block):
             raise ParameterError("inertias must be positive", "inertia_bounds")
         if self.lut_points == 1:
             raise ParameterError("must be 0 (no table) or at least 2", "lut_points")
-        self._in_sets = triangles(self.phi_bounds)
-        self._out_sets = triangles(self.inertia_bounds)
-        self._lo_deg = float(self._in_sets[0, 1])     # outer peaks, in phi_unit
-        self._hi_deg = float(self._in_sets[-1, 1])
-        self._scale = 1.0 if self.phi_unit == "rad" else 180.0 / math.pi
-        self._half_turn = math.pi if self.phi_unit == "rad" else 180.0
-
-    def _table_input(self, phi: float) -> float:
-        """phi [rad] as the table reads it: (phi - phi_origin) in phi_unit, wrapped if asked."""
-        u = (phi - self.phi_origin) * self._scale
-        h = self._half_turn
-        if self.wrap and not -h < u <= h:
-            u = wrap_deg(u * 180.0 / h) * h / 180.0
-        return u
+        ins, outs = triangles(self.phi_bounds), triangles(self.inertia_bounds)
+        self._lo, self._hi = float(ins[0, 1]), float(ins[-1, 1])   # outer peaks, phi_unit
+        rad = self.phi_unit == "rad"
+        # p: [scale, origin, wrap, half turn, outer peaks (2), input sets (15), output
+        # sets (15), nodes N (0: no table), N nodes, N IN_R, N IN_L]
+        self._p = [1.0 if rad else 180.0 / math.pi, self.phi_origin, float(self.wrap),
+                   math.pi if rad else 180.0, self._lo, self._hi,
+                   *ins.ravel().tolist(), *outs.ravel().tolist(), 0.0]
 
     def is_saturated(self, phi) -> np.ndarray:
         """True where phi [rad, array] lies beyond the outer peaks (IN at an outer value)."""
-        u = np.array([self._table_input(v) for v in
-                      np.atleast_1d(np.asarray(phi, dtype=float)).tolist()])
-        return (u <= self._lo_deg) | (u >= self._hi_deg)
+        p = self._p
+        u = np.array([table_input(p, v) for v in np.atleast_1d(np.asarray(phi, float))])
+        return (u <= self._lo) | (u >= self._hi)
 
     def exact(self, phi):
         """(IN_R, IN_L) from the inference itself (no table); phi [rad] a float or array."""
-        d = np.array([self._table_input(v) for v in
-                      np.atleast_1d(np.asarray(phi, dtype=float)).tolist()])
-        b = self.inertia_bounds
-        r, l = infer(d, self._in_sets, self._out_sets, b[0], b[-1])
-        return (float(r[0]), float(l[0])) if np.ndim(phi) == 0 else (r, l)
+        p = self._p
+        r, l = zip(*[inference(p, table_input(p, float(v)))
+                     for v in np.atleast_1d(np.asarray(phi, float))])
+        return (r[0], l[0]) if np.ndim(phi) == 0 else (np.array(r), np.array(l))
 
     def initialize(self, ctx) -> None:
-        self._nodes: list[float] = []
+        p = list(self._p)
         if self.lut_points:
-            peaks = self._in_sets[:, 1]
-            mids = [(p + q) / 2 for p, q in zip(peaks[:-1], peaks[1:])]
-            grid = np.linspace(self._lo_deg, self._hi_deg, self.lut_points)
-            nodes = np.unique(np.concatenate([grid, peaks, mids]))
-            b = self.inertia_bounds
-            r, l = infer(nodes, self._in_sets, self._out_sets, b[0], b[-1])
-            self._nodes = nodes.tolist()
-            self._lut_r = r.tolist()
-            self._lut_l = l.tolist()
-            self._last = len(self._nodes) - 2
+            peaks = [p[O_IN + 3 * k + 1] for k in range(5)]
+            mids = [(a + b) / 2 for a, b in zip(peaks[:-1], peaks[1:])]
+            grid = np.linspace(self._lo, self._hi, self.lut_points)
+            nodes = np.unique(np.concatenate([grid, peaks, mids])).tolist()
+            r, l = zip(*[inference(p, u) for u in nodes])
+            p[O_LUT] = float(len(nodes))
+            p += [(len(nodes) - 1) / (nodes[-1] - nodes[0]), *nodes, *r, *l]
+        self.use_kernel(p)
         self.output(0.0)
 
-    def output(self, t: float) -> None:
-        d = self._table_input(self.phi[0])
-        self.saturated[0] = 1.0 if (d <= self._lo_deg or d >= self._hi_deg) else 0.0
-        if not self._nodes:
-            self.inertia[:] = self.exact(self.phi[0])
-            return
-        nodes = self._nodes
-        if d <= nodes[0]:
-            self.inertia[0] = self._lut_r[0]
-            self.inertia[1] = self._lut_l[0]
-            return
-        i = min(bisect_right(nodes, d) - 1, self._last)
-        f = (d - nodes[i]) / (nodes[i + 1] - nodes[i])
-        if f > 1.0:
-            f = 1.0
-        r, l = self._lut_r, self._lut_l
-        self.inertia[0] = r[i] + f * (r[i + 1] - r[i])
-        self.inertia[1] = l[i] + f * (l[i + 1] - l[i])
+    output = kernel_slot   # the kernel's, from initialize
+
+
+O_IN, O_OUT, O_LUT = 6, 21, 36
+"""Offsets in p of the input sets, the output sets and the table (fuzzy_output's p)."""
+
+
+@jitable
+def table_input(p, phi):
+    """phi [rad] as the table reads it: (phi - phi_origin) in phi_unit, wrapped if asked."""
+    u = (phi - p[1]) * p[0]
+    h = p[3]
+    if p[2] == 1.0 and not -h < u <= h:
+        u = wrap_deg(u * 180.0 / h) * h / 180.0
+    return u
+
+
+@jitable
+def inference(p, u):
+    """(IN_R, IN_L) at the table input u, saturated at the outer peaks (the outer sets act
+    as shoulders): min implication, max aggregation, the centroid of eq 16."""
+    u = min(max(u, p[4]), p[5])
+    return centroid(p, O_IN, O_OUT, u, 1), centroid(p, O_IN, O_OUT, u, 2)
+
+
+@jitable
+def lut_index(p, d, n):
+    """i with nodes[i] <= d < nodes[i + 1] (at most n - 2), nodes[0] < d: a guess from the
+    near-uniform grid (p[O_LUT + 1] nodes per unit), then a walk to the bracket."""
+    o = O_LUT + 2
+    g = (d - p[o]) * p[O_LUT + 1]
+    i = n - 2 if g > n - 2 else int(g)
+    while i > 0 and p[o + i] > d:
+        i -= 1
+    while i < n - 2 and p[o + i + 1] <= d:
+        i += 1
+    return i
+
+
+def fuzzy_output(t, p, x, z, u, y):
+    """Kernel: IN from the table (linear between nodes) or the inference; saturated flag."""
+    d = table_input(p, u[0][0])
+    inertia = y[0]
+    y[1][0] = 1.0 if (d <= p[4] or d >= p[5]) else 0.0
+    n = int(p[O_LUT])
+    if d != d:                                   # NaN heading: NaN out (the engine stops)
+        inertia[0] = inertia[1] = d
+        return
+    if n == 0:
+        inertia[0], inertia[1] = inference(p, d)
+        return
+    o = O_LUT + 2
+    if d <= p[o]:
+        inertia[0] = p[o + n]
+        inertia[1] = p[o + 2 * n]
+        return
+    i = lut_index(p, d, n)
+    f = (d - p[o + i]) / (p[o + i + 1] - p[o + i])
+    if f > 1.0:
+        f = 1.0
+    r, l = o + n + i, o + 2 * n + i
+    inertia[0] = p[r] + f * (p[r + 1] - p[r])
+    inertia[1] = p[l] + f * (p[l + 1] - p[l])
+
+
+FuzzyInertia.kernel = Kernel(output=fuzzy_output)

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import CONTINUOUS, Block, Kernel, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, kernel_slot
 from cosim.errors import ParameterError
 
-from blocks.control.afc import IN_HIGH, IN_LOW, InertiaClip
+from blocks.control.afc import IN_HIGH, IN_LOW, clip_inertia, fixed_inertia, watch_clip
 from blocks.robot.model import RobotModel
 from blocks.robot.params import (
     ACCEL_UNITS, INERTIA_SOURCE, POSE, POSE_UNITS, ROBOT_PARAMS, VELOCITY_UNITS, WHEELS)
@@ -84,60 +84,24 @@ class Rac(Block):
 
     def initialize(self, ctx) -> None:
         md = self.model
-        self._in = md.diagonal if self.inertia_source == "model" else list(self.inertia_value)
-        self._use_input = self.inertia_source == "input"
-        self._exact = self.torque_map == "computed_torque"
-        self._lookahead = self.mapping == "lookahead"
-        self._kp = tuple(self.kp)
-        self._kd = tuple(self.kd)
-        self._clip = InertiaClip("RAC", IN_LOW * md.m11, IN_HIGH * md.m11, ctx.warn)
-        if not self._use_input:  # the clip's warning is Python: an input IN stays interpreted
-            self.use_kernel([*self._kp, *self._kd, float(self._lookahead), float(self._exact),
-                             md.r, md.b, md.d, md.m11, md.m12, md.kc, *self._in])
+        inertia = fixed_inertia(self)
+        lo, hi = IN_LOW * md.m11, IN_HIGH * md.m11
+        # z: the clip record of an input IN (flag, IN_r, IN_l)
+        self.use_kernel([*self.kp, *self.kd, float(self.mapping == "lookahead"),
+                         float(self.torque_map == "computed_torque"), md.r, md.b, md.d,
+                         md.m11, md.m12, md.kc, *inertia,
+                         float(self.inertia_source == "input"), lo, hi], [0.0] * 3)
+        watch_clip(self, "RAC", lo, hi, ctx.warn, 0, ("output",))
 
-    def output(self, t: float) -> None:
-        xr, yr, pr = self.pose_ref
-        vxr, vyr, wr_ = self.vel_ref
-        axr, ayr, apr = self.acc_ref
-        x, y, p = self.pose
-        vx, vy, w = self.velocity
-        kpx, kpy, kpp = self._kp
-        kdx, kdy, kdp = self._kd
-        ex, ey = xr - x, yr - y
-        ep = math.remainder(pr - p, _TWO_PI)
-        ax = axr + kdx * (vxr - vx) + kpx * ex
-        ay = ayr + kdy * (vyr - vy) + kpy * ey
-        md = self.model
-        r, b, d = md.r, md.b, md.d
-        c, s = math.cos(p), math.sin(p)
-        v = c * vx + s * vy
-        a_lat = c * ay - s * ax - w * v
-        v_dot = c * ax + s * ay + d * w * w
-        if self._lookahead:
-            w_dot = a_lat / d
-        else:
-            w_dot = (d * a_lat + apr + kdp * (wr_ - w) + kpp * ep) / (1.0 + d * d)
-        acc_r = (v_dot + b * w_dot) / r
-        acc_l = (v_dot - b * w_dot) / r
-        self.wheel_accel_cmd[0] = acc_r
-        self.wheel_accel_cmd[1] = acc_l
-        if self._exact:
-            cr, cl = md.coriolis((v + b * w) / r, (v - b * w) / r)
-            self.torque[0] = md.m11 * acc_r + md.m12 * acc_l + cr
-            self.torque[1] = md.m12 * acc_r + md.m11 * acc_l + cl
-        else:
-            inr, inl = self._clip(*self.inertia) if self._use_input else self._in
-            self.torque[0] = inr * acc_r
-            self.torque[1] = inl * acc_l
-        err = self.error
-        err[0] = ex
-        err[1] = ey
-        err[2] = ep
+    output = kernel_slot   # the kernel's, from initialize
+
+    def kernel_check(self) -> None:
+        self.clip_warning()
 
 
 def rac_output(t, p, x, z, u, y):
-    """Kernel of eq 13 (fixed inertia or computed torque): p = [kp(3), kd(3), lookahead,
-    computed_torque, r, b, d, m11, m12, kc, IN_r, IN_l]; the same arithmetic as output."""
+    """Kernel of eq 13: p = [kp(3), kd(3), lookahead, computed_torque, r, b, d, m11, m12,
+    kc, IN_r, IN_l, input IN, lo, hi]; z = the clip record of an input IN."""
     xr, yr, pr = u[0][0], u[0][1], u[0][2]
     vxr, vyr, wr_ = u[1][0], u[1][1], u[1][2]
     axr, ayr, apr = u[2][0], u[2][1], u[2][2]
@@ -169,8 +133,12 @@ def rac_output(t, p, x, z, u, y):
         y[1][0] = p[11] * acc_r + p[12] * acc_l + cr
         y[1][1] = p[12] * acc_r + p[11] * acc_l + cl
     else:
-        y[1][0] = p[14] * acc_r
-        y[1][1] = p[15] * acc_l
+        if p[16] == 1.0:
+            inr, inl = clip_inertia(z, 0, p[17], p[18], u[5][0], u[5][1])
+        else:
+            inr, inl = p[14], p[15]
+        y[1][0] = inr * acc_r
+        y[1][1] = inl * acc_l
     y[2][0] = ex
     y[2][1] = ey
     y[2][2] = ep

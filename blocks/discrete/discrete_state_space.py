@@ -1,10 +1,11 @@
 """Discrete-time linear state-space system."""
 from __future__ import annotations
 
-from cosim.block import BASE, Block
+from cosim.block import BASE, Block, Kernel, kernel_slot
 
 from blocks.continuous.linear import (STATE_SPACE_PORTS_AND_PARAMS, LinearSystem,
-                                      check_state_space, check_vector_length, product)
+                                      check_state_space, check_vector_length,
+                                      discrete_output, discrete_update)
 
 
 class DiscreteStateSpace(LinearSystem, Block):
@@ -16,7 +17,6 @@ class DiscreteStateSpace(LinearSystem, Block):
     type_name = "discrete_state_space"
     inputs, outputs, params = STATE_SPACE_PORTS_AND_PARAMS
     sample_time = BASE
-    state_attrs = ("_state",)
 
     def check(self) -> None:
         n, D = check_state_space(self.A, self.B, self.C, self.D)
@@ -24,12 +24,10 @@ class DiscreteStateSpace(LinearSystem, Block):
         self._set_system(self.A, self.B, self.C, D)
 
     def initialize(self, ctx) -> None:
-        self._state = list(self._x0)
+        self.use_kernel(self._dense, [*self._x0, *self._x0])   # z: x[k], the next x
         self.output(0.0)
 
-    def output(self, t: float) -> None:
-        z = self._state + self.u if self._feedthrough else self._state
-        self.y[:] = product(self._CD, z)
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def update(self, t: float) -> None:
-        self._state[:] = product(self._AB, self._state + self.u)
+
+DiscreteStateSpace.kernel = Kernel(output=discrete_output, update=discrete_update)

@@ -1,12 +1,12 @@
 """Random disturbance torques: Gaussian, one new sample per base step."""
 from __future__ import annotations
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Kernel, Param, Port, kernel_slot
 from cosim.errors import ParameterError
-from blocks.robot.params import WHEELS
 
-_CHUNK = 4096
-"""Samples drawn per call to the generator (amortises numpy's call cost)."""
+from blocks.robot.params import WHEELS
+from blocks.sensors.noise import noise_at, noise_table, table_samples
+
 
 
 class TorqueNoise(Block):
@@ -26,27 +26,27 @@ class TorqueNoise(Block):
         Param("mean", kind="vector", default=[0.0, 0.0], unit="N m", doc="mean per wheel", size=2),
     )
     sample_time = BASE
-    random_attrs = ("_buf", "_k", "_now")   # samples drawn ahead from ctx.rng
 
     def check(self) -> None:
         if min(self.std) < 0.0:
             raise ParameterError(f"must be >= 0, got {self.std}", "std")
 
     def initialize(self, ctx) -> None:
-        self._rng = ctx.rng
-        self._k = _CHUNK
-        self._draw()
+        # p: the run's samples, drawn now (the same stream as drawing per step); z: steps
+        self.use_kernel(noise_table(ctx.rng, self.std, self.mean, table_samples(ctx)), [0.0])
 
-    def _draw(self) -> None:
-        if self._k >= _CHUNK:
-            self._buf = self._rng.standard_normal((_CHUNK, 2)).tolist()
-            self._k = 0
-        zr, zl = self._buf[self._k]
-        self._k += 1
-        self._now = (self.mean[0] + self.std[0] * zr, self.mean[1] + self.std[1] * zl)
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def output(self, t: float) -> None:
-        self.torque[0], self.torque[1] = self._now
 
-    def update(self, t: float) -> None:
-        self._draw()
+def torque_noise_output(t, p, x, z, u, y):
+    """Kernel: the sample of this step (after z[0] updates)."""
+    y[0][0] = noise_at(p, 0, z[0], 0)
+    y[0][1] = noise_at(p, 0, z[0], 1)
+
+
+def torque_noise_update(t, p, x, z, u, y):
+    """Kernel: the next step's sample."""
+    z[0] += 1.0
+
+
+TorqueNoise.kernel = Kernel(output=torque_noise_output, update=torque_noise_update)

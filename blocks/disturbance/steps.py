@@ -1,9 +1,7 @@
 """Piecewise-constant disturbance torques: steps at given times."""
 from __future__ import annotations
 
-from bisect import bisect_right
-
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, kernel_slot
 from cosim.errors import ParameterError
 from blocks.robot.params import WHEELS
 
@@ -35,9 +33,23 @@ class TorqueSteps(Block):
                                  f"({len(self.times)}), got {self.values}", "values")
 
     def initialize(self, ctx) -> None:
-        self._levels = [tuple(self.initial)] + [tuple(r) for r in self.values]
-        self._times = list(self.times)
+        # p: [n step times, times, then [right, left] of initial and of each step]
+        levels = [*self.initial, *(v for row in self.values for v in row)]
+        self.use_kernel([float(len(self.times)), *self.times, *levels])
         self.output(0.0)
 
-    def output(self, t: float) -> None:
-        self.torque[0], self.torque[1] = self._levels[bisect_right(self._times, t + _EPS)]
+    output = kernel_slot   # the kernel's, from initialize
+
+
+def torque_steps_output(t, p, x, z, u, y):
+    """Kernel: the level of the last step time <= t (+ _EPS), initial before the first."""
+    n = int(p[0])
+    k = 0
+    while k < n and p[1 + k] <= t + _EPS:
+        k += 1
+    o = 1 + n + 2 * k
+    y[0][0] = p[o]
+    y[0][1] = p[o + 1]
+
+
+TorqueSteps.kernel = Kernel(output=torque_steps_output)

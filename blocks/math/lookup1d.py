@@ -1,9 +1,7 @@
 """One-dimensional lookup table with linear interpolation."""
 from __future__ import annotations
 
-from bisect import bisect_right
-
-from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
+from cosim.block import CONTINUOUS, INHERIT, Block, Kernel, Param, Port, jitable, kernel_slot
 from cosim.errors import ParameterError
 
 
@@ -42,36 +40,45 @@ class Lookup1D(Block):
 
     def initialize(self, ctx) -> None:
         bp, vals = self.breakpoints, self.values
-        self._bp = tuple(bp)
-        # segment j: (x_j, y_j, slope_j), for u in [x_j, x_j+1)
-        self._segments = tuple(
-            (bp[j], vals[j], (vals[j + 1] - vals[j]) / (bp[j + 1] - bp[j]))
-            for j in range(len(bp) - 1))
-        self._clip = self.extrapolation == "clip"
-        self._ends = (bp[0], vals[0], bp[-1], vals[-1])
-        self._last = len(bp) - 2
+        # p: [clip, n points, breakpoints, values, then slope_j of segment j]
+        slopes = [(vals[j + 1] - vals[j]) / (bp[j + 1] - bp[j]) for j in range(len(bp) - 1)]
+        self.use_kernel([float(self.extrapolation == "clip"), float(len(bp)), *bp, *vals,
+                         *slopes])
 
-    def output(self, t: float) -> None:
-        """y_i = the piecewise-linear table at u_i."""
-        u = self.u
-        if len(u) == 1:
-            self.y[0] = self._lookup(u[0])
+    output = kernel_slot   # the kernel's, from initialize
+
+
+@jitable
+def lookup(p, v):
+    """The table at v: segment j (x_j <= v < x_j+1, the end segments beyond) as
+    y_j + slope_j (v - x_j); with clip, the end values outside the table."""
+    n = int(p[1])
+    xs, ys, ks = 2, 2 + n, 2 + 2 * n
+    if p[0] == 1.0:
+        if v <= p[xs]:
+            return p[ys]
+        if v >= p[xs + n - 1]:
+            return p[ys + n - 1]
+    lo, hi = 0, n - 1                     # bisect_right(x, v) - 1, kept in [0, n - 2]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if v < p[xs + mid]:
+            hi = mid
         else:
-            y, lookup = self.y, self._lookup
-            for i in range(len(u)):
-                y[i] = lookup(u[i])
+            lo = mid + 1
+    j = lo - 1
+    if j < 0:
+        j = 0
+    elif j > n - 2:
+        j = n - 2
+    return p[ys + j] + p[ks + j] * (v - p[xs + j])
 
-    def _lookup(self, v: float) -> float:
-        if self._clip:
-            x0, y0, x1, y1 = self._ends
-            if v <= x0:
-                return y0
-            if v >= x1:
-                return y1
-        j = bisect_right(self._bp, v) - 1
-        if j < 0:
-            j = 0
-        elif j > self._last:
-            j = self._last
-        x, y, k = self._segments[j]
-        return y + k * (v - x)
+
+def lookup_output(t, p, x, z, u, y):
+    """Kernel: y_i = the piecewise-linear table at u_i."""
+    v, out = u[0], y[0]
+    for i in range(len(v)):
+        out[i] = lookup(p, v[i])
+
+
+Lookup1D.kernel = Kernel(output=lookup_output)

@@ -1,7 +1,9 @@
 """Elementwise product and quotient of several signals."""
 from __future__ import annotations
 
-from cosim.block import CONTINUOUS, INHERIT, Block, Param, Port
+import math
+
+from cosim.block import CONTINUOUS, INHERIT, Block, Kernel, Param, Port, jitable
 from cosim.errors import BlockError, ParameterError
 
 from .vectors import same_sizes
@@ -38,32 +40,54 @@ class Product(Block):
                                 "ops")}
 
     def initialize(self, ctx) -> None:
-        ports = [getattr(self, f"u{i}") for i in range(1, len(self.ops) + 1)]
-        self._num = tuple(u for u, op in zip(ports, self.ops) if op == "*")
-        self._den = tuple(u for u, op in zip(ports, self.ops) if op == "/")
-        self._den_names = tuple(f"u{i}" for i, op in enumerate(self.ops, 1) if op == "/")
+        # p: +1 (multiply) or -1 (divide) per input; z: 1 + the input found zero, 0 none
+        self.use_kernel([1.0 if op == "*" else -1.0 for op in self.ops], [0.0])
+        z, f = self.kernel_data()[1], self.output
 
-    def output(self, t: float) -> None:
-        """y_i = (product of the * inputs' element i) / (product of the / inputs')."""
-        y, num, den = self.y, self._num, self._den
-        for i in range(len(y)):
-            p = 1.0
-            for u in num:
-                p *= u[i]
-            if den:
-                q = 1.0
-                for u in den:
-                    q *= u[i]
-                if q == 0.0:
-                    self._divided_by_zero(i)
-                p /= q
-            y[i] = p
+        def output(t: float) -> None:
+            f(t)
+            if z[0] != 0.0:
+                raise BlockError("division by zero", port=self.zero_port())
+        self.output = output
 
-    def _divided_by_zero(self, i: int) -> None:
-        raise BlockError("division by zero", port=self._zero_port(i))
+    def zero_port(self) -> str:
+        """The divisor input the kernel found zero (recorded in z)."""
+        return f"u{int(self.kernel_data()[1][0])}"
 
-    def _zero_port(self, i: int) -> str:
-        for name, u in zip(self._den_names, self._den):
-            if u[i] == 0.0:
-                return name
-        return self._den_names[0]  # the product of the divisors underflowed
+    def kernel_check(self) -> str | None:
+        if self.kernel_data()[1][0] != 0.0:
+            return f"division by zero (input {self.zero_port()})"
+        return None
+
+
+def product_output(t, p, x, z, u, y):
+    """Kernel: y_i = (product of the * inputs' element i) / (product of the / inputs');
+    a zero divisor makes y_i NaN and records the input (the first zero one) in z."""
+    out = y[0]
+    for i in range(len(out)):
+        num, den, zero = 1.0, 1.0, 0
+        for k in range(len(p)):
+            if p[k] == 1.0:
+                num *= u[k][i]
+            else:
+                den *= u[k][i]
+                if zero == 0 and u[k][i] == 0.0:
+                    zero = k + 1
+        if den == 0.0:
+            if z[0] == 0.0:
+                z[0] = float(zero if zero else first_divisor(p))
+            out[i] = math.nan
+        else:
+            out[i] = num / den                    # exact for den = 1.0 (no divisor)
+
+
+@jitable
+def first_divisor(p):
+    """1 + the index of the first / input (the product of divisors underflowed to 0)."""
+    for k in range(len(p)):
+        if p[k] != 1.0:
+            return k + 1
+    return 1
+
+
+Product.kernel = Kernel(output=product_output)

@@ -322,7 +322,7 @@ class ElementMath:
         for dst, i, src, j, n in runs:
             d = key(dst)
             if src is None:
-                lines.append(f"{d}[{i}] = {literal(j, env)}")
+                lines.append(f"{d}[{i}] = {'t' if j is TIME else literal(j, env)}")
             elif n > UNROLL:
                 lines.append(f"{d}[{i}:{i + n}] = {key(src)}[{j}:{j + n}]")
             else:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import CONTINUOUS, Block, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Port, jitable, kernel_slot
 from cosim.errors import ParameterError
 
 from .params import (
@@ -48,31 +48,48 @@ class DiffDriveKinematic(Block):
             raise ParameterError(f"must be >= 0, got {self.d:g}", "d")
 
     def initialize(self, ctx) -> None:
-        self._half_r = 0.5 * self.r
         self.x[:] = list(self.pose0) + [0.0, 0.0]
+        self.use_kernel([0.5 * self.r, self.b, self.d])   # p: r/2, b, d
         self.output(0.0)
 
-    def _rates(self) -> tuple[float, float, float, float, float]:
-        wr, wl = self.wheel_speed
-        v = self._half_r * (wr + wl)
-        w = self._half_r * (wr - wl) / self.b
-        phi = self.x[2]
-        c, s = math.cos(phi), math.sin(phi)
-        d = self.d
-        return v * c - d * w * s, v * s + d * w * c, w, v, w
+    output = kernel_slot   # the kernel's, from initialize
 
-    def output(self, t: float) -> None:
-        xd, yd, w, v, _ = self._rates()
-        x = self.x
-        self.pose[:] = x[0:3]
-        self.velocity[0] = xd
-        self.velocity[1] = yd
-        self.velocity[2] = w
-        self.body_velocity[0] = v
-        self.body_velocity[1] = w
-        self.wheel_angle[0] = x[3]
-        self.wheel_angle[1] = x[4]
 
-    def derivatives(self, t: float):
-        xd, yd, w, _, _ = self._rates()
-        return (xd, yd, w, self.wheel_speed[0], self.wheel_speed[1])
+@jitable
+def rates(p, x, u):
+    """x_dot, y_dot, phi_dot (eq 6 for the point d ahead) and V (eq 3), phi_dot (eq 4)."""
+    wr, wl = u[0][0], u[0][1]
+    v = p[0] * (wr + wl)
+    w = p[0] * (wr - wl) / p[1]
+    c, s = math.cos(x[2]), math.sin(x[2])
+    d = p[2]
+    return v * c - d * w * s, v * s + d * w * c, w, v
+
+
+def kinematic_output(t, p, x, z, u, y):
+    """Kernel: pose and wheel angles from the state, velocities from eq 3-6."""
+    xd, yd, w, v = rates(p, x, u)
+    pose, vel, body, angle = y[0], y[1], y[2], y[3]
+    pose[0] = x[0]
+    pose[1] = x[1]
+    pose[2] = x[2]
+    vel[0] = xd
+    vel[1] = yd
+    vel[2] = w
+    body[0] = v
+    body[1] = w
+    angle[0] = x[3]
+    angle[1] = x[4]
+
+
+def kinematic_derivatives(t, p, x, z, u, dx):
+    """Kernel: d/dt [x, y, phi, theta_r, theta_l] = [eq 6, wheel speeds]."""
+    xd, yd, w, v = rates(p, x, u)
+    dx[0] = xd
+    dx[1] = yd
+    dx[2] = w
+    dx[3] = u[0][0]
+    dx[4] = u[0][1]
+
+
+DiffDriveKinematic.kernel = Kernel(output=kinematic_output, derivatives=kinematic_derivatives)

@@ -10,10 +10,6 @@ import math
 
 from cosim.block import Param, jitable
 
-_CHUNK = 256
-"""Noise rows drawn from the generator at a time."""
-
-
 def noise_params(n: int, unit: str, std: float | list[float] = 0.0,
                  what: str = "the measurement") -> tuple[Param, Param]:
     """The ``noise_std`` and ``bias`` parameters of an n-element measurement."""
@@ -27,41 +23,10 @@ def noise_params(n: int, unit: str, std: float | list[float] = 0.0,
     )
 
 
-class Noise:
-    """Pre-drawn noise: ``values`` holds bias + the current sample; ``draw()`` the next.
-
-    Samples are drawn from the generator in blocks of ``_CHUNK`` rows (the same sequence
-    as one draw per sample, at a fraction of the per-step cost).
-    """
-
-    __slots__ = ("_rng", "_std", "_bias", "_on", "_rows", "_next", "values")
-
-    def __init__(self, rng, std, bias):
-        self._rng = rng
-        self._std = [float(s) for s in std]
-        self._bias = [float(b) for b in bias]
-        self._on = any(s > 0.0 for s in self._std)
-        self._rows: list[list[float]] = []
-        self._next = 0
-        self.values = list(self._bias)
-        self.draw()
-
-    def draw(self) -> None:
-        """Replace the current sample by the next one (call once per sample, in update)."""
-        if not self._on:
-            return
-        if self._next == len(self._rows):
-            self._rows = self._rng.standard_normal((_CHUNK, len(self._std))).tolist()
-            self._next = 0
-        z = self._rows[self._next]
-        self._next += 1
-        self.values[:] = [b + s * v for b, s, v in zip(self._bias, self._std, z)]
-
-
 def noise_table(rng, std, bias, samples: int) -> list[float]:
-    """The kernel form of :class:`Noise` for a run of ``samples`` samples, drawn at once
-    (the same stream as :class:`Noise` draws in chunks): [n, rows, then row k = bias +
-    std * v_k, the values at sample k (after k updates)]. Without noise one row, the bias."""
+    """The noise of a run of ``samples`` samples, drawn at once (numpy's Generator gives the
+    same stream as drawing one sample per update): [n, rows, then row k = bias + std * v_k,
+    the values at sample k (after k updates)]. Without noise one row, the bias."""
     std, bias = [float(v) for v in std], [float(v) for v in bias]
     n = len(bias)
     if not any(v > 0.0 for v in std):

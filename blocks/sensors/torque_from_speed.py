@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import math
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Kernel, Param, Port, kernel_slot
 from cosim.errors import ParameterError
 
 from blocks.robot.presets import MOTOR
 
-from .noise import Noise, noise_params
+from .noise import noise_at, noise_params, noise_table, table_samples
 from blocks.robot.params import WHEELS
 
 _RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
@@ -36,20 +36,30 @@ class TorqueFromSpeed(Block):
               doc="gearbox ratio mu (motor speed / wheel speed, the paper's 1:30)"),
     ) + noise_params(2, "N m", what="the torque")
     sample_time = BASE
-    random_attrs = ("_noise._rows", "_noise._next", "_noise.values")   # drawn from ctx.rng
 
     def check(self) -> None:
         if not self.mu > 0.0:
             raise ParameterError(f"must be > 0, got {self.mu:g}", "mu")
 
     def initialize(self, ctx) -> None:
-        self._gain = self.kn * self.mu * _RPM_PER_RAD_S
-        self._noise = Noise(ctx.rng, self.noise_std, self.bias)
+        # p: K_n mu 60/(2 pi), then the noise table; z: samples taken
+        self.use_kernel([self.kn * self.mu * _RPM_PER_RAD_S] + noise_table(
+            ctx.rng, self.noise_std, self.bias, table_samples(ctx)), [0.0])
 
-    def output(self, t: float) -> None:
-        g, n = self._gain, self._noise.values
-        self.torque[0] = g * self.speed[0] + n[0]
-        self.torque[1] = g * self.speed[1] + n[1]
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def update(self, t: float) -> None:
-        self._noise.draw()
+
+def torque_from_speed_output(t, p, x, z, u, y):
+    """Kernel: tau = K_n mu n + bias + noise (eq 28), n in r/min."""
+    speed, torque = u[0], y[0]
+    torque[0] = p[0] * speed[0] + noise_at(p, 1, z[0], 0)
+    torque[1] = p[0] * speed[1] + noise_at(p, 1, z[0], 1)
+
+
+def torque_from_speed_update(t, p, x, z, u, y):
+    """Kernel: the next sample's noise."""
+    z[0] += 1.0
+
+
+TorqueFromSpeed.kernel = Kernel(output=torque_from_speed_output,
+                                update=torque_from_speed_update)

@@ -1,8 +1,10 @@
 """Gaussian white noise source."""
 from __future__ import annotations
 
-from cosim.block import BASE, Block, Param, Port
+from cosim.block import BASE, Block, Kernel, Param, Port, kernel_slot
 from cosim.errors import ParameterError
+
+from blocks.sensors.noise import noise_at, noise_table, table_samples
 
 
 class WhiteNoise(Block):
@@ -20,23 +22,31 @@ class WhiteNoise(Block):
               doc="mean per element (one value: used for all)"),
     )
     sample_time = BASE
-    random_attrs = ("_next",)   # the sample drawn ahead from ctx.rng
 
     def check(self) -> None:
         if len(self.mean) not in (1, len(self.std)):
             raise ParameterError(f"has {len(self.mean)} elements, std has {len(self.std)}", "mean")
 
     def initialize(self, ctx) -> None:
-        self._rng = ctx.rng
-        self._mean = self.mean * len(self.std) if len(self.mean) == 1 else list(self.mean)
-        self._draw()
+        mean = self.mean * len(self.std) if len(self.mean) == 1 else list(self.mean)
+        # p: the run's samples, drawn now (the same stream as one draw per sample);
+        # z: samples taken
+        self.use_kernel(noise_table(ctx.rng, self.std, mean, table_samples(ctx)), [0.0])
+        self.output(0.0)
 
-    def _draw(self) -> None:
-        z = self._rng.standard_normal(len(self.std))
-        self._next = [m + s * float(v) for m, s, v in zip(self._mean, self.std, z)]
+    output = update = kernel_slot   # the kernel's, from initialize
 
-    def output(self, t: float) -> None:
-        self.y[:] = self._next
 
-    def update(self, t: float) -> None:
-        self._draw()
+def white_noise_output(t, p, x, z, u, y):
+    """Kernel: y = the sample after z[0] updates."""
+    out = y[0]
+    for i in range(len(out)):
+        out[i] = noise_at(p, 0, z[0], i)
+
+
+def white_noise_update(t, p, x, z, u, y):
+    """Kernel: the next sample."""
+    z[0] += 1.0
+
+
+WhiteNoise.kernel = Kernel(output=white_noise_output, update=white_noise_update)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
 
 from blocks.math.specialise import TIME, ElementMath
 from blocks.math.vectors import as_vector, common_length, fit
@@ -43,6 +43,8 @@ class Ramp(Block):
                 for y0, k in self._pairs]
         self._math = ElementMath(ramp, self.y, rows)
         self.output = self._math.compile("ramp_output", owner=self)
+        self.use_kernel([self.start_time] + [v for pair in self._pairs for v in pair],
+                        interpreted=False)
         self.output(0.0)
 
     def output(self, t: float) -> None:
@@ -50,7 +52,18 @@ class Ramp(Block):
         self._math.evaluate(t)
 
 
+@jitable
 def ramp(initial, slope, t, start_time):
     """The math of the ramp source, per element (t - start_time < 0 exactly when t <
     start_time; NaN passes)."""
     return initial + slope * (0.0 if t < start_time else t - start_time)
+
+
+def ramp_output(t, p, x, z, u, y):
+    """Kernel: p = [start_time, then initial, slope per element]."""
+    out = y[0]
+    for i in range(len(out)):
+        out[i] = ramp(p[1 + 2 * i], p[2 + 2 * i], t, p[0])
+
+
+Ramp.kernel = Kernel(output=ramp_output)

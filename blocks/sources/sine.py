@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import replace
 from math import sin
 
-from cosim.block import CONTINUOUS, Block, Param, Port
+from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable
 
 from blocks.math.specialise import TIME, ElementMath
 from blocks.math.vectors import as_vector, common_length, fit
@@ -48,6 +48,7 @@ class Sine(Block):
                 for b, a, w, p in self._terms]
         self._math = ElementMath(wave, self.y, rows)
         self.output = self._math.compile("sine_output", owner=self)
+        self.use_kernel([v for term in self._terms for v in term], interpreted=False)
         self.output(0.0)
 
     def output(self, t: float) -> None:
@@ -55,6 +56,18 @@ class Sine(Block):
         self._math.evaluate(t)
 
 
+@jitable
 def wave(bias, amplitude, frequency, phase, t):
     """The math of the sine source, per element."""
     return bias + amplitude * sin(frequency * t + phase)
+
+
+def sine_output(t, p, x, z, u, y):
+    """Kernel: p = [bias, amplitude, frequency, phase] per element."""
+    out = y[0]
+    for i in range(len(out)):
+        o = 4 * i
+        out[i] = wave(p[o], p[o + 1], p[o + 2], p[o + 3], t)
+
+
+Sine.kernel = Kernel(output=sine_output)

@@ -56,7 +56,7 @@ def test_steps_check():
 
 
 def sample_noise(seed, n=5000, **params):
-    b = harness(TorqueNoise, params, seed=seed)
+    b = harness(TorqueNoise, params, seed=seed, stop_time=n * 1e-3)   # the run its table covers
     out = []
     for k in range(n):
         b.output(k * 1e-3)

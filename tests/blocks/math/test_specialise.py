@@ -162,12 +162,12 @@ def test_saturation_matches_reference(n):
                                          inputs={"u": [0.0] * n}))
 
 
-def test_product_and_lookup_have_one_output_and_no_generated_copy():
-    """Not in any shipped diagram: their one readable ``output`` is the only one."""
+def test_product_and_lookup_run_their_kernel_and_no_generated_copy():
+    """Not element-wise one-expression math: the interpreted output is the kernel itself."""
     for cls, params, ins in ((Product, {"ops": "*/"}, {"u1": [1.0], "u2": [2.0]}),
                              (Lookup1D, {"breakpoints": [0, 1], "values": [0, 1]}, {"u": [0.5]})):
         b = harness(cls, params, inputs=ins)
-        assert "output" not in vars(b)
+        assert b.kernel_data() is not None and not hasattr(b.output, "source")
         b.output(0.0)
         assert b.y == [0.5]
 
