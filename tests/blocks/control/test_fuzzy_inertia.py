@@ -168,3 +168,66 @@ def test_bad_parameters():
         block(lut_points=1)
     with pytest.raises(ParameterError, match="6 numbers"):
         block(inertia_bounds=[0.1, 0.2])
+
+
+def knot_centroid(w, out_sets, lo, hi):
+    """The block's former numpy eq 16 (before its kernel form), kept as an independent
+    reference: every pairwise crossing of the aggregate's lines as a knot, sorted."""
+    w = np.atleast_2d(w)
+    a, b, c = out_sets[:, 0], out_sets[:, 1], out_sets[:, 2]
+    p = np.concatenate([np.broadcast_to(np.concatenate([1 / (b - a), -1 / (c - b), [0.0]]),
+                                        (len(w), 11)), np.zeros_like(w)], axis=1)
+    q = np.concatenate([np.broadcast_to(np.concatenate([-a / (b - a), c / (c - b), [0.0]]),
+                                        (len(w), 11)), w], axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross = (q[:, None, :] - q[:, :, None]) / (p[:, :, None] - p[:, None, :])
+    cross = np.where(np.isfinite(cross), np.clip(cross, lo, hi), lo).reshape(len(w), -1)
+    x = np.sort(np.concatenate([np.broadcast_to([lo, hi], (len(w), 2)), cross], axis=1))
+    tri = np.clip(np.minimum((x[:, None, :] - a[:, None]) / (b - a)[:, None],
+                             (c[:, None] - x[:, None, :]) / (c - b)[:, None]), 0, 1)
+    mu = np.minimum(w[:, :, None], tri).max(axis=1)
+    x1, x2, m1, m2 = x[:, :-1], x[:, 1:], mu[:, :-1], mu[:, 1:]
+    return (np.sum((x2 - x1) * (m1 * (2 * x1 + x2) + m2 * (x1 + 2 * x2)), axis=1) / 6
+            / (np.sum((x2 - x1) * (m1 + m2), axis=1) / 2))
+
+
+def knot_reference(u, phi_sets, in_sets):
+    """(IN_R, IN_L) by the former numpy inference at table inputs u (saturated)."""
+    u = np.clip(u, phi_sets[0][1], phi_sets[-1][1])
+    s = np.asarray(phi_sets)
+    mu = np.clip(np.minimum((u[:, None] - s[:, 0]) / (s[:, 1] - s[:, 0]),
+                            (s[:, 2] - u[:, None]) / (s[:, 2] - s[:, 1])), 0, 1)
+    out = np.asarray(in_sets)
+    return (knot_centroid(mu[:, list(np.argsort(RULES_R))], out, 0.27, 0.43),
+            knot_centroid(mu[:, list(np.argsort(RULES_L))], out, 0.27, 0.43))
+
+
+def test_kernel_inference_equals_the_former_numpy_one_to_1e_12_with_saturation():
+    """The per-step float inference (the kernel) against the former numpy inference, over
+    headings through every set and far into the saturated region on both sides."""
+    b = rad_block(lut_points=0)
+    phis = np.concatenate([np.linspace(-12.0, 6.0, 3601),
+                           np.random.default_rng(9).uniform(-7.5, 2.0, 2000)])
+    r, l = b.exact(phis)
+    rr, ll = knot_reference(phis, PHI_SETS, IN_SETS)
+    np.testing.assert_allclose(r, rr, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(l, ll, rtol=1e-12, atol=0)
+    sat = b.is_saturated(phis)
+    assert sat.sum() > 1000 and (~sat).sum() > 1000          # both regions are swept
+    for phi, rv, lv, s in zip(phis[::7], r[::7], l[::7], sat[::7]):   # the output path
+        assert at(b, phi) == (rv, lv) and b.saturated[0] == float(s)
+
+
+def test_table_nodes_are_the_inference_and_interpolate_between():
+    b = rad_block()
+    p = b.kernel_data()[0]
+    n = int(p[36])
+    nodes, r, l = (np.array(p[38 + k * n: 38 + (k + 1) * n]) for k in range(3))
+    rr, ll = knot_reference(nodes, PHI_SETS, IN_SETS)
+    np.testing.assert_allclose(r, rr, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(l, ll, rtol=1e-12, atol=0)
+    mid = (nodes[:-1] + nodes[1:]) / 2
+    got = np.array([at(b, v) for v in mid])
+    np.testing.assert_allclose(got[:, 0], (r[:-1] + r[1:]) / 2, rtol=1e-12)
+    assert at(b, -50.0) == (r[0], l[0]) and at(b, 50.0) == (r[-1], l[-1])
+    assert np.isnan(at(b, float("nan"))).all()
