@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 from cosim.block import CONTINUOUS, Block, Kernel, Param, Port, jitable, kernel_slot
@@ -177,7 +178,8 @@ class FuzzyInertia(Block):
         self._lo, self._hi = float(ins[0, 1]), float(ins[-1, 1])   # outer peaks, phi_unit
         rad = self.phi_unit == "rad"
         # p: [scale, origin, wrap, half turn, outer peaks (2), input sets (15), output
-        # sets (15), nodes N (0: no table), N nodes, N IN_R, N IN_L]
+        # sets (15), N nodes (0: no table); initialize appends nodes per unit of u (the
+        # search's first guess), the N nodes, N IN_R, N IN_L]
         self._p = [1.0 if rad else 180.0 / math.pi, self.phi_origin, float(self.wrap),
                    math.pi if rad else 180.0, self._lo, self._hi,
                    *ins.ravel().tolist(), *outs.ravel().tolist(), 0.0]
