@@ -235,20 +235,6 @@ def inference(p, u):
     return centroid(p, O_IN, O_OUT, u, 1), centroid(p, O_IN, O_OUT, u, 2)
 
 
-@jitable
-def lut_index(p, d, n):
-    """i with nodes[i] <= d < nodes[i + 1] (at most n - 2), nodes[0] < d: a guess from the
-    near-uniform grid (p[O_LUT + 1] nodes per unit), then a walk to the bracket."""
-    o = O_LUT + 2
-    g = (d - p[o]) * p[O_LUT + 1]
-    i = n - 2 if g > n - 2 else int(g)
-    while i > 0 and p[o + i] > d:
-        i -= 1
-    while i < n - 2 and p[o + i + 1] <= d:
-        i += 1
-    return i
-
-
 def fuzzy_output(t, p, x, z, u, y):
     """Kernel: IN from the table (linear between nodes) or the inference; saturated flag."""
     d = table_input(p, u[0][0])
@@ -266,7 +252,12 @@ def fuzzy_output(t, p, x, z, u, y):
         inertia[0] = p[o + n]
         inertia[1] = p[o + 2 * n]
         return
-    i = lut_index(p, d, n)
+    g = (d - p[o]) * p[O_LUT + 1]       # i: nodes[i] <= d < nodes[i + 1], at most n - 2,
+    i = n - 2 if g > n - 2 else int(g)  # guessed from the near-uniform grid, then walked
+    while i > 0 and p[o + i] > d:
+        i -= 1
+    while i < n - 2 and p[o + i + 1] <= d:
+        i += 1
     f = (d - p[o + i]) / (p[o + i + 1] - p[o + i])
     if f > 1.0:
         f = 1.0
