@@ -4,10 +4,10 @@ A cold compile of a paper diagram with its algebraic loop takes tens of seconds,
 default run takes one diagram per structure (the cases of a controller differ in
 parameters and disturbance only); ``COSIM_ACCEL_ALL=1`` runs every diagram.
 
-A diagram with an ``fmu`` block, the one type without a kernel form, is skipped naming the
-block (it runs interpreted under ``mode: auto``, tested in test_accel_core.py); any other
-diagram that falls back to the interpreter fails. The compile cache is shared
-by the whole session, so diagrams of the same structure compile once.
+Every block of every shipped diagram has a kernel form (FMUs too), so a diagram that falls
+back to the interpreter fails; a sub-diagram file (it has inports) does not load on its own
+and is skipped. The compile cache is shared by the whole session, so diagrams of the same
+structure compile once.
 """
 from __future__ import annotations
 
@@ -61,7 +61,5 @@ def test_accelerated_equals_interpreted(path, tmp_path, cache, monkeypatch):
         assert failed.get("interpreted") == failed.get("auto")
         return
     fallback = [w for w in ran["auto"].result.warnings if "running interpreted" in w]
-    if fallback and "(fmu)" in fallback[0]:     # the only block type without a kernel form
-        pytest.skip(fallback[0])
-    assert not fallback
+    assert not fallback          # every block of every shipped diagram has a kernel form
     assert_same(traces["interpreted"], traces["auto"])
