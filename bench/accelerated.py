@@ -37,43 +37,60 @@ CASES = ("paper/rac_constant", "paper/rac_afc_constant", "paper/rac_afc_kf_const
          "fmu/rac_afc_harmonic_motor_fmu", "fmu/rac_afc_harmonic_motor_fmu_me")
 
 
-def robot_loop(stop: float) -> None:
-    """The engine bench's diagram: interpreted, accelerated, and its hand loop under numba."""
+def robot_loop(stop: float, repeats: int = 3) -> None:
+    """The engine bench's diagram: interpreted, accelerated, and its hand loop under numba.
+    Per step: the marginal cost between a ``stop`` and a ``stop / 10`` run (set-up and
+    compile cancel out), best of ``repeats``."""
     import numba
     import engine_overhead as eo
 
     h = 1e-3
-    n = int(round(stop / h))
-    model = lambda: cosim.check(cosim.loads(eo.DIAGRAM, "engine-overhead.yaml",  # noqa: E731
-                                            [f"simulation.stop_time={stop}",
-                                             "record.enabled=false"]), registry=eo.registry())
-    sim = cosim.Simulation(model())
-    t0 = time.perf_counter()
-    sim.run()
-    t_int = time.perf_counter() - t0
-    acc = AcceleratedSimulation(model(), announce=False)
-    res = acc.run()
-    assert acc.accelerated, acc.warnings
-    t_acc = res.wall_time - acc.compile_time
+
+    def model(t):
+        return cosim.check(cosim.loads(eo.DIAGRAM, "engine-overhead.yaml",
+                                       [f"simulation.stop_time={t}", "record.enabled=false"]),
+                           registry=eo.registry())
+
+    def wall(t, accelerated):
+        sim = AcceleratedSimulation(model(t), announce=False) if accelerated \
+            else cosim.Simulation(model(t))
+        t0 = time.perf_counter()
+        sim.run()
+        assert not accelerated or sim.accelerated, sim.warnings
+        return time.perf_counter() - t0, sim
+
     hand = numba.njit(eo.hand_loop)
     hand(10, h)                                   # compile
-    t0 = time.perf_counter()
-    pose = hand(n, h)
-    t_hand = time.perf_counter() - t0
-    diff = max(abs(a - b) for a, b in zip(pose, acc.buffer("plant", "pose")))
-    print(f"robot loop ({n} steps, 6 blocks, rk4): interpreted {t_int / n * 1e6:.2f} us/step, "
-          f"accelerated {t_acc / n * 1e6:.3f}, numba hand loop {t_hand / n * 1e6:.3f}: "
-          f"accelerated/hand {t_acc / t_hand:.2f}x (target <= 3x), interpreted/accelerated "
-          f"{t_int / t_acc:.1f}x; max |pose difference| {diff:.1e}")
+    n, n0 = int(round(stop / h)), int(round(stop / 10 / h))
+    best = {"interpreted": 1e9, "accelerated": 1e9, "hand": 1e9}
+    for _ in range(repeats):
+        for name, acc in (("interpreted", False), ("accelerated", True)):
+            long_, sim = wall(stop, acc)
+            short, _ = wall(stop / 10, acc)
+            best[name] = min(best[name], (long_ - short) / (n - n0))
+        t0 = time.perf_counter()
+        pose = hand(n, h)
+        t1 = time.perf_counter()
+        hand(n0, h)
+        best["hand"] = min(best["hand"], ((t1 - t0) - (time.perf_counter() - t1)) / (n - n0))
+        if name == "accelerated":
+            diff = max(abs(a - b) for a, b in zip(pose, sim.buffer("plant", "pose")))
+    ti, ta, th = (best[k] * 1e6 for k in ("interpreted", "accelerated", "hand"))
+    print(f"robot loop ({n} steps, 6 blocks, rk4; marginal us/step, best of {repeats}): "
+          f"interpreted {ti:.2f}, accelerated {ta:.3f}, numba hand loop {th:.3f}: "
+          f"accelerated/hand {ta / th:.2f}x (target <= 3x), interpreted/accelerated "
+          f"{ti / ta:.1f}x; max |pose difference| {diff:.1e}")
 
 
-def per_step(model, accelerated: bool):
+def timed(path: str, stop: float, accelerated: bool):
+    """(wall seconds without the compile, compile seconds, final plant pose, simulation)."""
+    model = cosim.check(path, [f"simulation.stop_time={stop}", "record.enabled=false"])
     sim = (AcceleratedSimulation(model, announce=False) if accelerated
            else cosim.Simulation(model))
     pose = sim.buffer("robot.plant", "pose")
     res = sim.run()
     compile_s = getattr(sim, "compile_time", 0.0)
-    return (res.wall_time - compile_s) / res.steps * 1e6, compile_s, list(pose), sim
+    return res.wall_time - compile_s, compile_s, list(pose), sim, res.steps
 
 
 def main() -> None:
@@ -85,20 +102,23 @@ def main() -> None:
     args = ap.parse_args()
     os.environ["COSIM_ACCEL_CACHE"] = tempfile.mkdtemp(prefix="cosim-accel-bench-")
     robot_loop(min(args.stop_time, 60.0))
+    print("per step: the marginal cost between a full and a 1/10 run (set-up cancels out); "
+          "whole: the full run's wall time ratio, set-up included (compile excluded)")
     print(f"{'diagram':<36} {'interp us/step':>14} {'accel us/step':>13} {'ratio':>7} "
-          f"{'compile cold s':>14} {'cached s':>9} {'max |dpose|':>11}")
+          f"{'whole':>6} {'compile cold s':>14} {'cached s':>9} {'max |dpose|':>11}")
+    stop = args.stop_time
     for case in args.only or CASES:
-        sets = [f"simulation.stop_time={args.stop_time}", "record.enabled=false"]
-        load = lambda: cosim.check(str(ROOT / "diagrams" / f"{case}.yaml"), sets)  # noqa: E731
-        ti, _, pi, _ = per_step(load(), False)
-        _, cold, _, _ = per_step(cosim.check(str(ROOT / "diagrams" / f"{case}.yaml"),
-                                             [sets[0].replace(str(args.stop_time), "0.01"),
-                                              sets[1]]), True)
-        ta, cached, pa, sim = per_step(load(), True)
+        path = str(ROOT / "diagrams" / f"{case}.yaml")
+        wi, _, pi, _, n = timed(path, stop, False)
+        wi0, _, _, _, n0 = timed(path, stop / 10, False)
+        _, cold, _, _, _ = timed(path, 0.01, True)
+        wa, cached, pa, sim, _ = timed(path, stop, True)
+        wa0, _, _, _, _ = timed(path, stop / 10, True)
         assert sim.accelerated, f"{case} did not compile: {sim.warnings}"
+        ti, ta = (wi - wi0) / (n - n0) * 1e6, (wa - wa0) / (n - n0) * 1e6
         dmax = max(abs(a - b) for a, b in zip(pi, pa))
-        print(f"{case:<36} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {cold:14.2f} {cached:9.2f} "
-              f"{dmax:11.2e}")
+        print(f"{case:<36} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {wi / wa:6.1f} {cold:14.2f} "
+              f"{cached:9.2f} {dmax:11.2e}")
 
     startup("paper/rac_afc_kf_constant")
     if args.runs:
