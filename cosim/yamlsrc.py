@@ -12,6 +12,7 @@ values after alias expansion (the "billion laughs"), numbers longer than
 """
 from __future__ import annotations
 
+import copy
 import re
 from pathlib import Path
 from typing import Any
@@ -41,8 +42,27 @@ def _loc(file: str, mark) -> Location:
     return Location(file, mark.line + 1, mark.column + 1)
 
 
+PARSED_KEPT = 256
+"""How many parsed texts are kept: a sweep's runs read the same few files again and again
+(a diagram, its ``extends`` chain and sub-diagrams, twice per run), and PyYAML's pure-Python
+parser costs more than a short compiled run."""
+_parsed: dict[tuple[str, str], tuple[Any, Marks]] = {}
+
+
 def load_text(text: str, file: str) -> tuple[Any, Marks]:
-    """Parse YAML text; return (data, marks) or raise DiagramError with positions."""
+    """Parse YAML text; return (data, marks) or raise DiagramError with positions. The same
+    text of the same file parsed before gives a copy of the kept result."""
+    kept = _parsed.get((file, text))
+    if kept is not None:
+        return copy.deepcopy(kept[0]), dict(kept[1])
+    data, marks = _parse(text, file)
+    if len(_parsed) >= PARSED_KEPT:
+        _parsed.pop(next(iter(_parsed)))
+    _parsed[(file, text)] = (copy.deepcopy(data), dict(marks))
+    return data, marks
+
+
+def _parse(text: str, file: str) -> tuple[Any, Marks]:
     try:
         loader = yaml.SafeLoader(text)
     except yaml.reader.ReaderError as exc:

@@ -51,3 +51,19 @@ def test_missing_file_says_so(tmp_path):
     p.write_text("x: 1\n")
     data, marks, text = load_file(p)
     assert data == {"x": 1} and text == "x: 1\n" and marks[("x",)].line == 1
+
+
+def test_a_text_parsed_again_is_a_fresh_copy(tmp_path):
+    """Parsed texts are kept (a sweep reads the same files per run): a caller that changes
+    what it got does not change what the next caller gets; a changed file is parsed anew."""
+    from cosim import yamlsrc
+    path = tmp_path / "d.yaml"
+    path.write_text("blocks:\n  g: {type: gain, params: {k: [1, 2]}}\n")
+    data, marks, _ = yamlsrc.load_file(path)
+    data["blocks"]["g"]["params"]["k"].append(3)
+    marks.clear()
+    again, marks2, _ = yamlsrc.load_file(path)
+    assert again == {"blocks": {"g": {"type": "gain", "params": {"k": [1, 2]}}}}
+    assert marks2[("blocks", "g", "params", "k")].line == 2
+    path.write_text("blocks:\n  g: {type: gain, params: {k: [1, 5]}}\n")
+    assert yamlsrc.load_file(path)[0]["blocks"]["g"]["params"]["k"] == [1, 5]
