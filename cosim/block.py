@@ -422,8 +422,9 @@ class Block:
     def kernel_check(self) -> str | None:
         """Compiled mode, after each chunk (``z`` copied back into the list): report what the
         kernel wrote into ``z`` for Python to say. Warn through ``ctx.warn``; return a
-        message to stop the run with (the kernel made an output non-finite, which ended
-        the chunk, but this message names the cause instead). Only overrides are called."""
+        message (or a BlockError naming the port) to stop the run with (the kernel made an
+        output non-finite, which ended the chunk, but this names the cause instead). Only
+        overrides are called."""
         return None
 
     def __repr__(self) -> str:

@@ -100,7 +100,8 @@ class AcceleratedSimulation(Simulation):
             for blk in checks:
                 why = blk.kernel_check()
                 if why:
-                    raise RunError(why, block=blk.name, time=k * h)
+                    raise RunError(str(why), block=blk.name, port=getattr(why, "port", None),
+                                   time=k * h)
             if status == 1:
                 self._report_nonfinite(k * h)
                 raise RunError("an output became NaN or Inf", time=k * h)

@@ -9,7 +9,7 @@ from pathlib import Path
 from ..diagram import resolve_relative
 from ..block import BASE, CONTINUOUS, RESERVED_NAMES, REQUIRED, Block, Param
 from ..errors import BlockError, DiagramError, InputError, ParameterError, Problem
-from . import kernel as fmu_kernel, limits, unpack
+from . import kernel as fmu_kernel, kernel_data, limits, unpack
 from .api import FmiCallError, FmiInstance, state_refusal
 from .events import ModelExchangeEvents
 from .build import BuildError, ensure_built, is_source_folder
@@ -252,17 +252,17 @@ class FmuBlock(ModelExchangeEvents, Block):
     # ---- the accelerated mode (kernel.py) ------------------------------------------------
     def _offer_kernel(self) -> None:
         """The kernel form, if this instance has one: the interpreted methods stay."""
-        self._kernel_why = fmu_kernel.refusal(self)
+        self._kernel_why = kernel_data.refusal(self)
         if self._kernel_why is None:
-            p, z, self._vr_table = fmu_kernel.kernel_args(self, self._fmi)
+            p, z, self._kernel_arrays = kernel_data.kernel_args(self, self._fmi)
             self.use_kernel(p, z, interpreted=False)
 
     def kernel_refusal(self) -> str | None:
-        return getattr(self, "_kernel_why", None) or fmu_kernel.refusal(self)
+        return getattr(self, "_kernel_why", None) or kernel_data.refusal(self)
 
-    def kernel_check(self) -> str | None:
+    def kernel_check(self):
         data = self.kernel_data()
-        return fmu_kernel.failure(self, data[1]) if data else None
+        return kernel_data.check(self, data[1]) if data else None
 
     def _check_starts(self, ctx) -> None:
         mode = self.limits if self.limits != "auto" else \

@@ -12,6 +12,7 @@ import sys
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -138,29 +139,100 @@ def test_failing_step_names_block_call_and_time_and_keeps_the_trace(probe_real, 
     assert messages["interpreted"].split(": ", 1)[1] == text.split(": ", 1)[1]
 
 
-def test_an_fmu_the_kernel_does_not_cover_is_named(tmp_path):
-    built = build_test_fmu(tmp_path, PROBE_SRC, "probe")     # Integer and Boolean ports
-    spec = probe_diagram(tmp_path, built.fmu2, optional=True)
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_integer_and_boolean_ports_compiled_equal_interpreted(version, tmp_path):
+    """The whole probe: Integer in/out (n_out = n_in + events) and Boolean in/out
+    (flag_out = not flag_in), driven by a ramp (rounded half to even: 0.5 -> 0, 1.5 -> 2)."""
+    built = build_test_fmu(tmp_path, PROBE_SRC, "probe")
+    path = probe_diagram(tmp_path, getattr(built, f"fmu{version}"))
+    spec = yaml.safe_load(path.read_text())
+    spec["blocks"]["r"] = {"type": "ramp", "params": {"slope": 10.0}}
+    spec["connections"] += ["r.y -> p.n_in", "r.y -> p.flag_in"]
+    spec["record"] += ["p.n_out", "p.flag_out"]
+    path.write_text(yaml.safe_dump(spec))
+    _, a = run_mode(path, tmp_path, "interpreted")
+    _, b = run_mode(path, tmp_path, "accelerated")
+    assert_same(a, b, rel=0.0)
+    n_out = b["/p/n_out"].fields["value"]
+    ramp = 10.0 * (np.arange(len(n_out)) * 1e-3)
+    assert list(n_out) == [float(round(v)) for v in ramp]
+    assert n_out[50] == 0.0 and n_out[150] == 2.0      # 0.5 and 1.5: halves to even
+    flag = b["/p/flag_out"].fields["value"]
+    assert list(flag) == [0.0 if v else 1.0 for v in ramp]
+
+
+@pytest.fixture(scope="module")
+def gear(tmp_path_factory):
+    return build_test_fmu(tmp_path_factory.mktemp("gear"), PROBE_SRC.parent / "gear", "gear")
+
+
+def gear_yaml(folder: Path, fmu: Path, gear: str = "3.0", small: str = "[-7.0, 200.0]") -> Path:
+    path = folder / "gear.yaml"
+    path.write_text(f"""name: gear
+simulation: {{step: 0.01, stop_time: 0.03}}
+blocks:
+  top: {{type: constant, params: {{value: {gear}}}}}
+  small: {{type: constant, params: {{value: {small}}}}}
+  g: {{type: fmu, params: {{path: '{fmu}', optional: [w]}}}}
+connections: [top.y -> g.gear, "small.y[0] -> g.i8", "small.y[1] -> g.u8"]
+record: [g.y, g.gear0]
+""")
+    return path
+
+
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_enumeration_int8_uint8_compiled(gear, version, tmp_path):
+    path = gear_yaml(tmp_path, getattr(gear, f"fmu{version}"))
+    _, a = run_mode(path, tmp_path, "interpreted")
+    _, b = run_mode(path, tmp_path, "accelerated")
+    assert_same(a, b, rel=0.0)
+    assert b["/g/y"].fields["value"][-1] == 300.0 - 7.0 + 200.0
+
+
+@pytest.mark.parametrize("which,gear_v,small,limits,expect", [
+    ("fmu3", "2.0", "[-7.0, 200.0]", "warn", "input 'gear' (FMU variable gear) got 2.0 at t=0 s, "
+     "outside the range the model description gives it (one of 1, 3)"),
+    ("fmu3", "3.0", "[-7.0, 300.0]", "warn", "input 'u8' (FMU variable u8) got 300.0 at t=0 s, "
+     "outside the range of UInt8 (0..255)"),
+    ("fmu2", "3.0", "[-7.0, 256.0]", "fail", "input 'u8' (FMU variable u8) got 256.0 at t=0 s, "
+     "outside the range the model description gives it (0..255)"),
+    ("fmu3", "3.0", "[-200.0, 0.0]", "warn", "input 'i8' (FMU variable i8) got -200.0 at t=0 s, "
+     "outside the range of Int8 (-128..127)"),
+])
+def test_out_of_range_values_stop_the_compiled_run_with_the_same_line(gear, which, gear_v, small,
+                                                                      limits, expect, tmp_path):
+    path = gear_yaml(tmp_path, getattr(gear, which), gear_v, small)
+    lines = {}
+    for mode in ("interpreted", "accelerated"):
+        r = subprocess.run([sys.executable, "-m", "cosim", "run", str(path), "-o",
+                            str(tmp_path / f"{mode}.mcap"), "-q", "--set",
+                            f"simulation.mode={mode}", "--set", f"simulation.fmu_limits={limits}"],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 1, r.stderr
+        body = [x for x in r.stderr.splitlines() if x.strip() and "compiled in" not in x]
+        assert len(body) == 1, r.stderr
+        lines[mode] = body[0]
+    assert "block 'g'" in lines["accelerated"] and expect in lines["accelerated"]
+    assert lines["accelerated"] == lines["interpreted"]
+
+
+def test_limits_warn_once_in_both_modes(gear, tmp_path):
+    path = gear_yaml(tmp_path, gear.fmu2, "3.0", "[-120.0, 20.0]")   # i8 min -100
+    warned = {}
+    for mode in ("interpreted", "accelerated"):
+        res, _ = run_mode(path, tmp_path, mode)
+        warned[mode] = [w for w in res.result.warnings if "outside the range" in w]
+    assert warned["accelerated"] == warned["interpreted"] and len(warned["interpreted"]) == 1
+    assert "input 'i8' (FMU variable i8) got -120.0 at t=0 s" in warned["accelerated"][0]
+
+
+def test_an_fmu_the_kernel_does_not_cover_is_named(probe_real, tmp_path):
+    spec = probe_diagram(tmp_path, probe_real["2"], set_mode="per_variable")
     with pytest.raises(InputError) as e:
         run_mode(spec, tmp_path, "accelerated")
-    assert "block 'p' (fmu) has no kernel form: ports of type Boolean, Integer" in str(e.value)
+    assert "block 'p' (fmu) has no kernel form: set_mode: per_variable" in str(e.value)
     res, _ = run_mode(spec, tmp_path, "auto")
-    assert any("running interpreted" in w and "Boolean, Integer" in w
-               for w in res.result.warnings)
-
-
-@pytest.mark.parametrize("version,call", [("2", "fmi2GetDerivatives"),
-                                          ("3", "fmi3GetContinuousStateDerivatives")])
-def test_failing_derivatives_name_the_call(probe_real, version, call, tmp_path):
-    spec = probe_diagram(tmp_path, probe_real[version], "me", start={"fail_at": 0.0505})
-    messages = {}
-    for mode in ("interpreted", "accelerated"):
-        with pytest.raises(RunError) as e:
-            run_mode(spec, tmp_path, mode)
-        messages[mode] = str(e.value)
-    assert f"block 'p'" in messages["accelerated"]
-    assert f"{call} returned fmi{version}Error at t=0.0505 s" in messages["accelerated"]
-    assert messages["interpreted"].split(": ", 1)[1] == messages["accelerated"].split(": ", 1)[1]
+    assert any("running interpreted" in w and "per_variable" in w for w in res.result.warnings)
 
 
 @pytest.mark.parametrize("version", ["2", "3"])
@@ -178,14 +250,13 @@ def test_isolated_fmu_is_named(probe_real, tmp_path):
         run_mode(spec, tmp_path, "accelerated")
 
 
-def test_cli_exit_code_for_a_refused_fmu(tmp_path):
-    built = build_test_fmu(tmp_path, PROBE_SRC, "probe")
-    path = probe_diagram(tmp_path, built.fmu2, optional=True)
+def test_cli_exit_code_for_a_refused_fmu(probe_real, tmp_path):
+    path = probe_diagram(tmp_path, probe_real["2e"], "me")
     r = subprocess.run([sys.executable, "-m", "cosim", "run", str(path), "--accelerated",
                         "-o", str(tmp_path / "t.mcap")], capture_output=True, text=True)
     assert r.returncode == 2, r.stderr
     lines = [x for x in r.stderr.splitlines() if x.strip()]
-    assert len(lines) == 1 and "no kernel form: ports of type" in lines[0], r.stderr
+    assert len(lines) == 1 and "no kernel form: model exchange with event" in lines[0], r.stderr
     assert "Traceback" not in r.stderr
 
 
