@@ -18,6 +18,7 @@ sensors, ``--sweep-time`` s each, 2 workers): wall time interpreted against
 cache filled; the metrics agree to 1e-12 relative.
 
     python bench/accelerated.py [--stop-time 64] [--only paper/rac_afc_kf_constant] [--runs 100]
+                                [--markdown docs/measured/accelerated.md]
 """
 from __future__ import annotations
 
@@ -32,6 +33,24 @@ import cosim
 from cosim.accel import AcceleratedSimulation
 
 ROOT = Path(__file__).resolve().parents[1]
+LINES: list[str] = []
+
+
+def say(text: str) -> None:
+    """Print a result line and keep it for --markdown."""
+    print(text, flush=True)
+    LINES.append(text)
+
+
+def write_markdown(path: str, argv: list[str]) -> None:
+    """The run's lines as a page docs/accelerated.md links to (regenerated, never typed)."""
+    load = os.getloadavg()
+    text = ["# bench/accelerated.py: the last recorded run", "",
+            f"`python bench/accelerated.py {' '.join(argv)}` on a {os.cpu_count()}-core "
+            f"machine, load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} "
+            "(1 / 5 / 15 min). Ratios are within this run; absolute times vary between runs.",
+            "", "```", *LINES, "```", ""]
+    Path(path).write_text("\n".join(text), encoding="utf-8")
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 CASES = ("paper/rac_constant", "paper/rac_afc_constant", "paper/rac_afc_kf_constant",
          "fmu/rac_afc_harmonic_motor_fmu", "fmu/rac_afc_harmonic_motor_fmu_me")
@@ -76,7 +95,7 @@ def robot_loop(stop: float, repeats: int = 3) -> None:
         if name == "accelerated":
             diff = max(abs(a - b) for a, b in zip(pose, sim.buffer("plant", "pose")))
     ti, ta, th = (best[k] * 1e6 for k in ("interpreted", "accelerated", "hand"))
-    print(f"robot loop ({n} steps, 6 blocks, rk4; marginal us/step, best of {repeats}): "
+    say(f"robot loop ({n} steps, 6 blocks, rk4; marginal us/step, best of {repeats}): "
           f"interpreted {ti:.2f}, accelerated {ta:.3f}, numba hand loop {th:.3f}: "
           f"accelerated/hand {ta / th:.2f}x (target <= 3x), interpreted/accelerated "
           f"{ti / ta:.1f}x; max |pose difference| {diff:.1e}")
@@ -99,12 +118,13 @@ def main() -> None:
     ap.add_argument("--only", action="append")
     ap.add_argument("--runs", type=int, default=100, help="Monte Carlo runs (0: none)")
     ap.add_argument("--sweep-time", type=float, default=10.0)
+    ap.add_argument("--markdown", help="also write the results to this Markdown file")
     args = ap.parse_args()
     os.environ["COSIM_ACCEL_CACHE"] = tempfile.mkdtemp(prefix="cosim-accel-bench-")
     robot_loop(min(args.stop_time, 60.0))
-    print("per step: the marginal cost between a full and a 1/10 run (set-up cancels out); "
+    say("per step: the marginal cost between a full and a 1/10 run (set-up cancels out); "
           "whole: the full run's wall time ratio, set-up included (compile excluded)")
-    print(f"{'diagram':<36} {'interp us/step':>14} {'accel us/step':>13} {'ratio':>7} "
+    say(f"{'diagram':<36} {'interp us/step':>14} {'accel us/step':>13} {'ratio':>7} "
           f"{'whole':>6} {'compile cold s':>14} {'cached s':>9} {'max |dpose|':>11}")
     stop = args.stop_time
     for case in args.only or CASES:
@@ -117,12 +137,14 @@ def main() -> None:
         assert sim.accelerated, f"{case} did not compile: {sim.warnings}"
         ti, ta = (wi - wi0) / (n - n0) * 1e6, (wa - wa0) / (n - n0) * 1e6
         dmax = max(abs(a - b) for a, b in zip(pi, pa))
-        print(f"{case:<36} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {wi / wa:6.1f} {cold:14.2f} "
+        say(f"{case:<36} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {wi / wa:6.1f} {cold:14.2f} "
               f"{cached:9.2f} {dmax:11.2e}")
 
     startup("paper/rac_afc_kf_constant")
     if args.runs:
         sweep(args.runs, args.sweep_time)
+    if args.markdown:
+        write_markdown(args.markdown, sys.argv[1:])
 
 
 def startup(case: str, repeats: int = 3) -> None:
@@ -142,7 +164,7 @@ def startup(case: str, repeats: int = 3) -> None:
                             f"simulation.mode={mode}"], check=True, capture_output=True)
             best = min(best, time.perf_counter() - t0)
         wall[mode] = best
-    print(f"second run's start ({case}, 10 ms run, fresh process, best of {repeats}): "
+    say(f"second run's start ({case}, 10 ms run, fresh process, best of {repeats}): "
           f"interpreted {wall['interpreted']:.2f} s, accelerated (cached) "
           f"{wall['accelerated']:.2f} s: {wall['accelerated'] - wall['interpreted']:+.2f} s "
           f"(target within 1 s)")
@@ -178,7 +200,7 @@ def sweep(runs: int, stop: float) -> None:
         rows = (work / name / "results.csv").read_text().splitlines()[1:]
         tables[name] = [float(r.split(",")[2]) for r in rows]
     worst = max(abs(a - b) / abs(a) for a, b in zip(tables["interpreted"], tables["cached"]))
-    print(f"Monte Carlo sweep, {runs} runs of {stop:g} s (RAC-AFC-KF, noisy sensors, 2 "
+    say(f"Monte Carlo sweep, {runs} runs of {stop:g} s (RAC-AFC-KF, noisy sensors, 2 "
           f"workers): interpreted {wall['interpreted']:.1f} s, accelerated "
           f"{wall['cold']:.1f} s with the compile, {wall['cached']:.1f} s cached: "
           f"{wall['interpreted'] / wall['cached']:.1f}x; metrics differ by {worst:.1e} "
