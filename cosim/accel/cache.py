@@ -16,7 +16,7 @@ import os
 import sys
 from pathlib import Path
 
-GENERATOR_VERSION = "3"
+GENERATOR_VERSION = "4"
 
 
 def cache_dir() -> Path:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from ..graph import tear_ports
 from ..solvers import tableau
 from .layout import Layout
-from .loopsolve import specialised
+from .loopsolve import MEMORY, tear_source, work_size, work_sizes
 
 
 @dataclass
@@ -120,8 +120,9 @@ def _port_index(model, block: str, port: str) -> int:
 def emit_items(src, model, plan, lay, items, indent, tv, loop_fns) -> None:
     for it in items:
         if isinstance(it, LoopItem):
-            src.emit(indent, f"if not {loop_fns[it.index]}({it.index}, TEAR{it.index}, {tv}, "
-                             f"S, P, X, Z, LS, PO, ZO):")
+            i = it.index
+            src.emit(indent, f"if not {loop_fns[i]}(env, {tv}, st{i}, z{i}, g{i}, tmp{i}, "
+                             f"hist{i}):")
             src.emit(indent + 1, f"return {2 + it.index}, k, rows")
         else:
             emit_block(src, model, plan, lay, it, indent, tv)
@@ -148,25 +149,27 @@ def generate(model, plan, sch, lay: Layout, method: str):
     loop_fns = {}
     body = Source()
     body.kernels = src.kernels
-    for lp in loops:  # one sweep function per loop place
-        fn = f"sweep{lp.index}"
-        loop_fns[lp.index] = f"solve{lp.index}"
+    for lp in loops:  # per loop place: its sweep, tear access and solver
+        i = lp.index
+        loop_fns[i] = f"solve{i}"
         body.emit(0, "@njit(cache=True)")
-        body.emit(0, f"def {fn}(t, S, P, X, Z, PO, ZO):")
+        body.emit(0, f"def sweep{i}(env, t):")
+        body.emit(1, "S, P, X, Z, PO, ZO = env")
         emit_views(body, lay, 1, set(lp.sweep))
         for name in lp.sweep:
             emit_block(body, model, plan, lay, name, 1, "t")
         body.emit(0, "")
-        body.lines.append(specialised(lp.index))
+        body.lines.append(tear_source(i, lp.tear))
+        body.emit(0, f"solve{i} = solver(sweep{i}, read{i}, write{i})")
+        body.emit(0, "")
     tab = tableau(method)
     states = bool(sch.states)
     nx = len(lay.X)
     body.emit(0, "@njit(cache=True)")
     body.emit(0, "def run(k0, k1, last, h, every, S, P, X, Z, W, REC, CAP, PHG, LS, PO, ZO):")
     emit_views(body, lay, 1)
-    for lp in loops:
-        tear = ", ".join(f"{o}, {n}" for o, n in lp.tear)
-        body.emit(1, f"TEAR{lp.index} = np.array([{tear}], dtype=np.int64).reshape(-1, 2)")
+    if loops:
+        _loop_space(body, loops)
     H = plan.hyperperiod
     body.emit(1, f"X0 = W[0:{nx}]")
     for s in range(tab.stages):
@@ -212,11 +215,29 @@ def generate(model, plan, sch, lay: Layout, method: str):
     body.emit(1, "return 0, k1, rows")
     head = ["import math", "import numpy as np", "from numba import njit",
             "from cosim.accel.borrow import view",
-            "from cosim.accel.loopsolve import (HEAD, MEMORY, flatten_tear, keep_inverse, "
-            "largest, least_squares, residual, write_tear)", ""]
+            "from cosim.accel.loopsolve import solver", ""]
     imports = [f"{name} = KERNELS[{i}]" for i, name in enumerate(src.kernels.values())]
     text = "\n".join(head + imports + [""] + body.lines) + "\n"
     return text, list(src.kernels), loops, phg
+
+
+def _loop_space(body, loops) -> None:
+    """Per chunk call: the solvers' env (borrowed views of the arrays), each loop's state row
+    of LS and its work space, sliced from one array (no allocation per solve)."""
+    body.emit(1, "env = (view(S, 0, S.shape[0]), view(P, 0, P.shape[0]), "
+                 "view(X, 0, X.shape[0]), view(Z, 0, Z.shape[0]), PO, ZO)")
+    body.emit(1, "LSW = LS.shape[1]")
+    body.emit(1, "LSF = LS.reshape(LS.size)")
+    sizes = [sum(n for _, n in lp.tear) for lp in loops]
+    body.emit(1, f"WL = np.empty({sum(work_size(n) for n in sizes)})")
+    o = 0
+    for lp, n in zip(loops, sizes):
+        i = lp.index
+        body.emit(1, f"st{i} = view(LSF, {i} * LSW, LSW)")
+        tmp, hist = work_sizes(n, MEMORY)
+        for name, size in (("z", n), ("g", n), ("tmp", tmp), ("hist", hist)):
+            body.emit(1, f"{name}{i} = view(WL, {o}, {size})")
+            o += size
 
 
 def _stepper(body, model, lay, sch, tab, minor, loop_fns, plan) -> None:
