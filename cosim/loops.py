@@ -50,15 +50,18 @@ def work_sizes(n: int, memory: int = MEMORY) -> tuple[int, int]:
     return 2 * n, 2 * (memory + 1) * n
 
 
-def make_solver(sweep, read, write, jit=plain, memory: int = MEMORY):
+def make_solver(sweep, read, write, jit=plain, hot=None, memory: int = MEMORY):
     """``solve(env, t, st, z, g, tmp, hist) -> bool`` (False: not converged, the residual
     in ``st[RESIDUAL]``) over a loop given as three functions of an opaque ``env``:
     ``sweep(env, t)`` evaluates the loop's blocks, ``read(env, v)`` copies the tear values
     into v, ``write(env, v)`` copies v into them. ``z``, ``g`` (n each), ``tmp`` and
     ``hist`` (:func:`work_sizes`) are work space; nothing is allocated per solve on the
-    Newton path. ``jit`` is applied to every function (numba's ``register_jitable``)."""
+    Newton path. ``jit`` is applied to every function (numba's ``register_jitable``),
+    ``hot`` (default ``jit``) instead to those of the Newton path inside ``solve`` (the
+    accelerated mode inlines them)."""
+    hot = hot or jit
 
-    @jit
+    @hot
     def probe(env, t, st, v, out):
         """out[:n] <- G(v[:n]) (one sweep)."""
         write(env, v)
@@ -93,7 +96,7 @@ def make_solver(sweep, read, write, jit=plain, memory: int = MEMORY):
         st[JACOBIANS] += 1.0
         return keep_inverse(J, st)
 
-    @jit
+    @hot
     def newton(env, t, st, z, g, tmp):
         """1 converged, 0 fall back to Anderson, 2 failed (residual in st)."""
         n = len(z)

@@ -121,8 +121,7 @@ def emit_items(src, model, plan, lay, items, indent, tv, loop_fns) -> None:
     for it in items:
         if isinstance(it, LoopItem):
             i = it.index
-            src.emit(indent, f"if not {loop_fns[i]}(env, {tv}, st{i}, z{i}, g{i}, tmp{i}, "
-                             f"hist{i}):")
+            src.emit(indent, f"if not {loop_fns[i]}(env, {tv}, {', '.join(_work(i))}):")
             src.emit(indent + 1, f"return {2 + it.index}, k, rows")
         else:
             emit_block(src, model, plan, lay, it, indent, tv)
@@ -221,11 +220,17 @@ def generate(model, plan, sch, lay: Layout, method: str):
     return text, list(src.kernels), loops, phg
 
 
+def _work(i: int) -> tuple[str, ...]:
+    """Names of loop i's state row and work slices in ``run`` (prefixed ``loop``: no clash
+    with the blocks' views ``p{b}``, ``x{b}``, ``z{b}``)."""
+    return tuple(f"loop{i}_{name}" for name in ("st", "z", "g", "tmp", "hist"))
+
+
 def _loop_space(body, loops) -> None:
     """Per chunk call: the solvers' env (borrowed views of the arrays), each loop's state row
     of LS and its work space, sliced from one array (no allocation per solve)."""
-    body.emit(1, "env = (view(S, 0, S.shape[0]), view(P, 0, P.shape[0]), "
-                 "view(X, 0, X.shape[0]), view(Z, 0, Z.shape[0]), PO, ZO)")
+    whole = ", ".join(f"view({a}, 0, {a}.shape[0])" for a in ("S", "P", "X", "Z", "PO", "ZO"))
+    body.emit(1, f"env = ({whole})")
     body.emit(1, "LSW = LS.shape[1]")
     body.emit(1, "LSF = LS.reshape(LS.size)")
     sizes = [sum(n for _, n in lp.tear) for lp in loops]
@@ -233,10 +238,11 @@ def _loop_space(body, loops) -> None:
     o = 0
     for lp, n in zip(loops, sizes):
         i = lp.index
-        body.emit(1, f"st{i} = view(LSF, {i} * LSW, LSW)")
-        tmp, hist = work_sizes(n, MEMORY)
-        for name, size in (("z", n), ("g", n), ("tmp", tmp), ("hist", hist)):
-            body.emit(1, f"{name}{i} = view(WL, {o}, {size})")
+        st, z, g, tmp, hist = _work(i)
+        body.emit(1, f"{st} = view(LSF, {i} * LSW, LSW)")
+        ntmp, nhist = work_sizes(n, MEMORY)
+        for name, size in ((z, n), (g, n), (tmp, ntmp), (hist, nhist)):
+            body.emit(1, f"{name} = view(WL, {o}, {size})")
             o += size
 
 

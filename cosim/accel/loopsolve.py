@@ -21,10 +21,16 @@ for _fn in (loops.residual, loops.largest, loops.finite, loops.keep_inverse):
     register_jitable(_fn)
 
 
+def inline(fn):
+    """register_jitable, inlined into every caller by numba."""
+    return register_jitable(inline="always")(fn)
+
+
 def solver(sweep, read, write):
     """Loop i's compiled ``solve(env, t, st, z, g, tmp, hist)`` (called by the generated
     module at import; numba compiles it into the chunk function)."""
-    return loops.make_solver(sweep, read, write, jit=register_jitable, memory=MEMORY)
+    return loops.make_solver(sweep, inline(read), inline(write), jit=register_jitable,
+                             hot=inline, memory=MEMORY)
 
 
 def work_size(n: int) -> int:
@@ -37,8 +43,8 @@ def tear_source(i: int, tear: list[tuple[int, int]]) -> str:
     cells = [o + e for o, n in tear for e in range(n)]
     rd = "".join(f"    v[{j}] = S[{c}]\n" for j, c in enumerate(cells))
     wr = "".join(f"    S[{c}] = v[{j}]\n" for j, c in enumerate(cells))
-    return (f"@njit(cache=True)\ndef read{i}(env, v):\n    S = env[0]\n{rd}\n"
-            f"@njit(cache=True)\ndef write{i}(env, v):\n    S = env[0]\n{wr}")
+    return (f"def read{i}(env, v):\n    S = env[0]\n{rd}\n"
+            f"def write{i}(env, v):\n    S = env[0]\n{wr}")
 
 
 __all__ = ["HEAD", "MEMORY", "solver", "tear_source", "work_size", "work_sizes"]
