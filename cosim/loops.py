@@ -156,7 +156,7 @@ def make_solver(sweep, read, write, jit=plain, hot=None, memory: int = MEMORY):
                 gamma = np.linalg.lstsq(dF, f_last, rcond=EPS * max(n, m))[0]
                 step = dG @ gamma
                 for e in range(n):
-                    z[e] = hist[gs + last + e] - step[e]
+                    z[e] = float(hist[gs + last + e] - step[e])
             probe(env, t, st, z, g)
             if residual(z, g, tol) <= 0.0:
                 return True
