@@ -49,6 +49,9 @@ def check(diagram: Diagram, overrides: Sequence[str] = (), *,
 
     Raises :class:`DiagramError` listing every problem, each with file:line:column.
     """
+    if overrides and isinstance(diagram, (Model, DiagramSpec)):
+        raise ValueError("overrides apply while a diagram is read: pass them to cosim.load or "
+                         "cosim.loads (this diagram is loaded already)")
     if isinstance(diagram, Model):
         return diagram
     spec = diagram if isinstance(diagram, DiagramSpec) else load(diagram, overrides)

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..block import Block
 from ..errors import RunError
+from ..loops import RESIDUAL, failure as loop_failure
 from ..master import Simulation
 from .layout import NoKernel, build_layout, missing_kernel
 
@@ -108,10 +109,8 @@ class AcceleratedSimulation(Simulation):
             if status >= 2:
                 lp = prog.loops[status - 2]
                 pol = self.spec.simulation.loops
-                raise RunError(f"algebraic loop [{lp.label}] did not converge in "
-                               f"{pol.max_iterations} iterations (residual "
-                               f"{LS[lp.index, 0]:.3g}, tolerance {pol.tolerance:g}); check the "
-                               f"loop gain or break the loop with a unit_delay", time=k * h)
+                raise loop_failure(lp.label, pol.max_iterations, LS[lp.index, RESIDUAL],
+                                   pol.tolerance, k * h)
         return run
 
 

@@ -22,12 +22,17 @@ def _cache(tmp_path_factory, monkeypatch):
     monkeypatch.setenv("COSIM_ACCEL_CACHE", str(tmp_path_factory.getbasetemp() / "accel"))
 
 
-def run_both(spec_or_path, tmp_path, overrides=()):
+def run_both(path_or_text: str, tmp_path, overrides=()):
+    """Interpreted and accelerated traces of a diagram file or of YAML text."""
     out = {}
     for mode in ("interpreted", "accelerated"):
         trace = tmp_path / f"{mode}.mcap"
-        cosim.run(spec_or_path, trace, overrides=[*overrides, f"simulation.mode={mode}"],
-                  writer="inline")
+        sets = [*overrides, f"simulation.mode={mode}"]
+        if path_or_text.endswith(".yaml"):
+            res = cosim.run(path_or_text, trace, overrides=sets, writer="inline")
+        else:
+            res = cosim.run(cosim.loads(path_or_text, overrides=sets), trace, writer="inline")
+        assert res.result.completed
         out[mode] = read_signals(trace, None)
     return out["interpreted"], out["accelerated"]
 
@@ -62,7 +67,7 @@ record: {every: 0.01, signals: [err.y, k.y, lag.y]}
 
 
 def test_algebraic_loop_matches_interpreted(tmp_path):
-    a, b = run_both(cosim.loads(LOOP), tmp_path)
+    a, b = run_both(LOOP, tmp_path)
     # e = r - 0.5 e: e = r / 1.5
     assert a["/err/y"]["value"][-1] == pytest.approx(2.0 / 1.5, rel=1e-9)
     assert_same(a, b)
@@ -204,7 +209,7 @@ record: {every: 0.01, signals: [lrf.x_measured]}
 
 
 def test_seeded_noise_same_stream_and_run_length_is_no_structure(tmp_path):
-    a, b = run_both(cosim.loads(NOISY), tmp_path)
+    a, b = run_both(NOISY, tmp_path)
     assert_same(a, b, rel=0.0)                       # the very same samples
     x = a["/lrf/x_measured"]["value"]
     assert 0.02 < float(np.std(x[:50])) < 0.08       # noise of std 0.05 around 1.0
@@ -245,7 +250,7 @@ record: {every: 0.01, signals: [int.y, sat.y, dly.y, zoh.y, lag.y, add.y, k.y]}
 
 @pytest.mark.parametrize("solver", ["euler", "rk4", "bs3"])
 def test_generic_blocks_multirate_match_interpreted(tmp_path, solver):
-    a, b = run_both(cosim.loads(GENERIC.replace("SOLVER", solver)), tmp_path)
+    a, b = run_both(GENERIC.replace("SOLVER", solver), tmp_path)
     assert_same(a, b, rel=0.0)                     # bit for bit
     dly = a["/dly/y"]["value"]
     assert dly[0] == 0.25 and len(set(dly[1:5].tolist())) == 1   # held between its samples
