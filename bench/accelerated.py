@@ -140,11 +140,33 @@ def main() -> None:
         say(f"{case:<36} {ti:14.2f} {ta:13.3f} {ti / ta:7.1f} {wi / wa:6.1f} {cold:14.2f} "
               f"{cached:9.2f} {dmax:11.2e}")
 
+    drift("paper/rac_afc_kf_constant", stop)
     startup("paper/rac_afc_kf_constant")
     if args.runs:
         sweep(args.runs, args.sweep_time)
     if args.markdown:
         write_markdown(args.markdown, sys.argv[1:])
+
+
+def drift(case: str, stop: float) -> None:
+    """The RAC-AFC-KF poses of the two modes over a long run, with the encoder's 2000
+    pulses/rev and with its quantisation all but switched off (2^30 pulses/rev): the cause
+    docs/accelerated.md names for their drift (a 1e-17 difference of filterpy's BLAS
+    products, turned into whole pulses by the quantisation in the loop)."""
+    path = str(ROOT / "diagrams" / f"{case}.yaml")
+    for pulses in (2000, 2 ** 30):
+        sets = [f"simulation.stop_time={stop}", "record.enabled=false",
+                f"robot.enc.pulses_per_rev={pulses}"]
+        pose = {}
+        for acc in (False, True):
+            model = cosim.check(path, sets)
+            sim = AcceleratedSimulation(model, announce=False) if acc else cosim.Simulation(model)
+            buf = sim.buffer("robot.plant", "pose")
+            sim.run()
+            pose[acc] = list(buf)
+        d = max(abs(a - b) for a, b in zip(pose[False], pose[True]))
+        say(f"drift ({case}, {stop:g} s): encoder {pulses} pulses/rev: final pose differs by "
+            f"{d:.2e} between the modes")
 
 
 def startup(case: str, repeats: int = 3) -> None:

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from cosim.block import Param, jitable
 
 def noise_params(n: int, unit: str, std: float | list[float] = 0.0,
@@ -31,9 +33,9 @@ def noise_table(rng, std, bias, samples: int) -> list[float]:
     n = len(bias)
     if not any(v > 0.0 for v in std):
         return [float(n), 1.0, *bias]
-    draws = rng.standard_normal((max(1, int(samples)), n)).tolist()
-    return [float(n), float(len(draws)),
-            *[b + s * v for row in draws for b, s, v in zip(bias, std, row)]]
+    draws = rng.standard_normal((max(1, int(samples)), n))
+    values = np.array(bias) + np.array(std) * draws     # per element: b + s * v, as floats do
+    return [float(n), float(len(draws)), *values.ravel().tolist()]
 
 
 def table_samples(ctx) -> int:

@@ -120,9 +120,9 @@ def build_layout(model, sch) -> Layout:
         p, z = blk.kernel_data()
         ins, outs = blk.port_specs()
         po, zo = len(P), len(Z)
-        P.extend(float(v) for v in p)
+        P.extend(p)                      # np.array below makes them float64
         zlists.append((z, zo))
-        Z.extend(float(v) for v in z)
+        Z.extend(z)
         blocks[name] = BlockSlots(
             name, i, [slot_of[id(getattr(blk, q.name))] for q in ins],
             [slot_of[id(getattr(blk, q.name))] for q in outs], (po, len(p)),
