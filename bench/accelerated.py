@@ -206,9 +206,11 @@ metrics:
 
 
 def sweep(runs: int, stop: float) -> None:
-    from cosim.cli import main as cli
+    """`cosim sweep` in a fresh process each time (this one has compiled the diagram for the
+    table already), the compile cache empty for the first accelerated sweep."""
+    import subprocess
     work = Path(tempfile.mkdtemp(prefix="cosim-accel-sweep-"))
-    os.environ["COSIM_ACCEL_CACHE"] = str(work / "cache")
+    env = {**os.environ, "COSIM_ACCEL_CACHE": str(work / "cache")}
     spec = work / "mc.yaml"
     spec.write_text(SWEEP.format(diagram=ROOT / "diagrams/paper/rac_afc_kf_constant.yaml",
                                  stop=stop, runs=runs))
@@ -216,8 +218,9 @@ def sweep(runs: int, stop: float) -> None:
     for name, flag in (("interpreted", []), ("cold", ["--accelerated"]),
                        ("cached", ["--accelerated"])):
         t0 = time.perf_counter()
-        assert cli(["sweep", str(spec), "-o", str(work / name), "-q", "--workers", "2",
-                    *flag]) == 0
+        subprocess.run([sys.executable, "-m", "cosim", "sweep", str(spec), "-o",
+                        str(work / name), "-q", "--workers", "2", *flag], env=env, check=True,
+                       capture_output=True)
         wall[name] = time.perf_counter() - t0
         rows = (work / name / "results.csv").read_text().splitlines()[1:]
         tables[name] = [float(r.split(",")[2]) for r in rows]
@@ -227,6 +230,7 @@ def sweep(runs: int, stop: float) -> None:
           f"{wall['cold']:.1f} s with the compile, {wall['cached']:.1f} s cached: "
           f"{wall['interpreted'] / wall['cached']:.1f}x; metrics differ by {worst:.1e} "
           f"relative at most")
+
 
 if __name__ == "__main__":
     main()
