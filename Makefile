@@ -29,6 +29,7 @@ bench: setup
 	$(BIN)/python bench/planner_compare.py
 	$(BIN)/python bench/subsystem_overhead.py
 	$(BIN)/python bench/export_overhead.py
+	$(BIN)/python bench/accelerated.py
 
 # the paper's RAC-AFC controller as an FMU, and the all-FMU robot as an SSP (build outputs)
 export-examples: setup
