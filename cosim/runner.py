@@ -34,15 +34,18 @@ class RunSummary:
     trace: str | None
     channels: int = 0
     stop_signal: int | None = None  # the signal that stopped the run, if one did
+    compile_time: float = 0.0       # of the accelerated mode (inside result.wall_time)
 
     def text(self) -> str:
         r = self.result
         sim_t = r.t_end
-        speed = f", {sim_t / r.wall_time:.1f}x real time" if r.wall_time > 0 else ""
+        running = r.wall_time - self.compile_time
+        speed = f", {sim_t / running:.1f}x real time" if running > 0 else ""
+        built = f" (compile {self.compile_time:.2f} s)" if self.compile_time >= 0.005 else ""
         status = "" if r.reason == "completed" else f" ({r.reason})"
         trace = f"; trace {self.trace} ({self.channels} channels)" if self.trace else ""
         return (f"{self.model.spec.name}: {r.steps} steps to t={sim_t:g} s in "
-                f"{r.wall_time:.2f} s{speed}{status}{trace}")
+                f"{r.wall_time:.2f} s{built}{speed}{status}{trace}")
 
 
 def record_every(model: Model) -> int:
@@ -151,7 +154,7 @@ def run_diagram(model: Model, trace_path: str | None, *, progress: bool = False,
                     trace_path = _settle(writing, target, ending.get("reason", "failed"),
                                          failure)
     return RunSummary(model, result, trace_path if rec else None, n_channels,
-                      getattr(sim, "stop_signal", None))
+                      getattr(sim, "stop_signal", None), getattr(sim, "compile_time", 0.0))
 
 
 def make_simulation(model: Model, every: int = 1, announce: bool = True) -> Simulation:
