@@ -103,10 +103,10 @@ def body_motion(p, x):
     return v, w, v * c - d * w * s, v * s + d * w * c
 
 
-def plant_output(t, p, x, z, u, y):
-    """Kernel: p = [r, b, d, inv11, inv12, kc, accel_output]; eq 2-6 outputs."""
-    v, w, xd, yd = body_motion(p, x)
-    pose, vel, body, angle, speed = y[0], y[1], y[2], y[3], y[4]
+@jitable
+def motion_outputs(x, xd, yd, w, v, pose, vel, body, angle):
+    """The outputs both plants share: pose and wheel angles from the state x = [x, y, phi,
+    theta_R, theta_L, ...], the world velocity (eq 3-5) and the body velocity (eq 6)."""
     pose[0] = x[0]
     pose[1] = x[1]
     pose[2] = x[2]
@@ -117,6 +117,13 @@ def plant_output(t, p, x, z, u, y):
     body[1] = w
     angle[0] = x[3]
     angle[1] = x[4]
+
+
+def plant_output(t, p, x, z, u, y):
+    """Kernel: p = [r, b, d, inv11, inv12, kc, accel_output]; eq 2-6 outputs."""
+    v, w, xd, yd = body_motion(p, x)
+    speed = y[4]
+    motion_outputs(x, xd, yd, w, v, y[0], y[1], y[2], y[3])
     speed[0] = x[5]
     speed[1] = x[6]
     if p[6] == 1.0:

@@ -6,6 +6,7 @@ import math
 from cosim.block import CONTINUOUS, Block, Kernel, Port, jitable, kernel_slot
 from cosim.errors import ParameterError
 
+from .diff_drive import motion_outputs
 from .params import (
     BODY_VELOCITY, BODY_VELOCITY_UNITS, HALF_AXLE, OFFSET, POSE, POSE0, POSE_UNITS,
     VELOCITY_UNITS, WHEELS, WHEEL_RADIUS)
@@ -69,17 +70,7 @@ def rates(p, x, u):
 def kinematic_output(t, p, x, z, u, y):
     """Kernel: pose and wheel angles from the state, velocities from eq 3-6."""
     xd, yd, w, v = rates(p, x, u)
-    pose, vel, body, angle = y[0], y[1], y[2], y[3]
-    pose[0] = x[0]
-    pose[1] = x[1]
-    pose[2] = x[2]
-    vel[0] = xd
-    vel[1] = yd
-    vel[2] = w
-    body[0] = v
-    body[1] = w
-    angle[0] = x[3]
-    angle[1] = x[4]
+    motion_outputs(x, xd, yd, w, v, y[0], y[1], y[2], y[3])
 
 
 def kinematic_derivatives(t, p, x, z, u, dx):
