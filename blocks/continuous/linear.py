@@ -113,12 +113,17 @@ def affine_row(p, o, w, n, s, v, r):
     return acc
 
 
+@jitable
+def output_rows(p, s, v, out):
+    """out = [C|D] [s; v], s the state (continuous x, or discrete z[0:n])."""
+    n, m, q = int(p[0]), int(p[1]), int(p[2])
+    for r in range(q):
+        out[r] = affine_row(p, 3 + n * (n + m), n + m, n, s, v, r)
+
+
 def linear_output(t, p, x, z, u, y):
     """Kernel: y = [C|D] [x; u]."""
-    n, m, q = int(p[0]), int(p[1]), int(p[2])
-    out = y[0]
-    for r in range(q):
-        out[r] = affine_row(p, 3 + n * (n + m), n + m, n, x, u[0], r)
+    output_rows(p, x, u[0], y[0])
 
 
 def linear_derivatives(t, p, x, z, u, dx):
@@ -130,10 +135,7 @@ def linear_derivatives(t, p, x, z, u, dx):
 
 def discrete_output(t, p, x, z, u, y):
     """Kernel: y[k] = [C|D] [x[k]; u[k]], the state x[k] in z[0:n]."""
-    n, m, q = int(p[0]), int(p[1]), int(p[2])
-    out = y[0]
-    for r in range(q):
-        out[r] = affine_row(p, 3 + n * (n + m), n + m, n, z, u[0], r)
+    output_rows(p, z, u[0], y[0])
 
 
 def discrete_update(t, p, x, z, u, y):

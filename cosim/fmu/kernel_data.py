@@ -142,6 +142,8 @@ def check(block, z: list):
             input_converter(m.vtype, block._spec.fmi3)(z[K.VALUE])
         except OutOfRange as e:
             return block._range_error(e, getattr(block, m.name), int(z[K.ELEM]), t)
+        return BlockError(f"{label}: input '{m.name}' got {z[K.VALUE]!r} at t={t:.9g} s, "
+                          f"which its type {m.vtype} cannot hold", port=m.name)
     fmi = block._fmi
     status = int(z[K.STATUS])
     if call in (K.SET, K.GET):
